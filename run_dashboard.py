@@ -53,7 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _presenter_key(args, loopback: bool) -> tuple[str | None, bool]:
     """(key or None, generated?) from --presenter-key / SPURDYN_PRESENTER_KEY; a key is required off loopback."""
-    from dashboard.access import generate_key
+    from dashboard.classroom.access import generate_key
     from solver.validation import InputError
 
     key = args.presenter_key if args.presenter_key is not None else os.environ.get("SPURDYN_PRESENTER_KEY")

@@ -92,7 +92,8 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
     server.gui.main_panel.dock_left()
     server.gui.main_panel.set_width(360)
     server.scene.set_up_direction("+y")
-    from .classroom import ClientLimiter, build_private, build_shared
+    from .classroom.client_limit import ClientLimiter
+    from .classroom.rooms import build_private, build_shared
 
     limiter = ClientLimiter(max_clients)
     # Cheap lighting: software WebGL (a headless or GPU-less browser) renders each frame on the CPU; shadows and

@@ -16,7 +16,7 @@ from solver.validation import InputError, in_range
 
 from . import figures as F
 from .controls import CUSTOM, LIMITS, Controls, iso_tolerance_um, matching_grade, new_seed, settings_from_case
-from .classroom import ClassroomMixin
+from .classroom.rooms import ClassroomMixin
 from .export import ExportMixin
 from .jobs import PointRequest, SweepRequest
 from .scene3d import GearScene

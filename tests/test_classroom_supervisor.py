@@ -4,7 +4,7 @@ import os
 import threading
 import time
 
-from dashboard.limits import FairScheduler
+from dashboard.classroom.fair_queue import FairScheduler
 from dashboard.worker import SolverWorker
 
 

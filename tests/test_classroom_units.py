@@ -4,8 +4,9 @@ import time
 
 import pytest
 
-from dashboard.access import PresenterLock, generate_key
-from dashboard.limits import ClientLimiter, FairScheduler
+from dashboard.classroom.access import PresenterLock, generate_key
+from dashboard.classroom.client_limit import ClientLimiter
+from dashboard.classroom.fair_queue import FairScheduler
 from dashboard.worker import Event
 
 
@@ -198,7 +199,7 @@ def test_dropped_client_frees_its_slots():
 # --- state file ---
 def test_state_store_atomic_debounced_roundtrip(tmp_path):
     from dashboard.controls import Settings
-    from dashboard.sessions import StateStore, settings_from_state, settings_to_state
+    from dashboard.classroom.state_store import StateStore, settings_from_state, settings_to_state
 
     path = tmp_path / "state.json"
     store = StateStore(path, debounce_s=0.5)  # far longer than the 20 calls below take, even on a loaded machine
@@ -239,7 +240,7 @@ class _Session:
 
 
 def test_private_sessions_free_on_disconnect_even_while_building():
-    from dashboard.sessions import PrivateSessions
+    from dashboard.classroom.private import PrivateSessions
 
     dropped, refused, made = [], [], {}
     gate = threading.Event()
@@ -358,7 +359,7 @@ def test_an_older_submit_arriving_late_does_not_replace_the_newer():
     sched = FairScheduler(1, FakeExecutor)
     sched.lane("b", "sweep", lambda ev: None).submit("f", {"seconds": 0.2, "tag": "b"})  # keeps the executor busy
     a = sched.lane("a", "sweep", events["a"].append)
-    from dashboard.limits import Job
+    from dashboard.classroom.fair_queue import Job
 
     a._gen = 2  # generations 1 and 2 were handed out; 2 reaches the queue first
     sched._enqueue(Job("a", "sweep", 2, "f", {"seconds": 0.01, "tag": "new"}, None, time.monotonic()))

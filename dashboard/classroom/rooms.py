@@ -14,9 +14,10 @@ from __future__ import annotations
 import threading
 from typing import Callable
 
-from . import viser_compat  # noqa: F401  (fixes a thread-safety race in viser 1.1.1's message buffer)
-from .access import GuiGuard, PresenterLock, send_to_client, set_disabled_for
-from .limits import ClientLimiter
+from .. import viser_compat  # noqa: F401  (fixes a thread-safety race in viser 1.1.1's message buffer)
+from .access import PresenterLock
+from .client_limit import ClientLimiter
+from .guard import GuiGuard, send_to_client, set_disabled_for
 
 EXPORT_LABELS = ("Figures (HTML)", "Data (CSV)", "Data (JSON)", "Setting (TOML)")  # a download goes to the clicker
 KEY_LABEL, UNLOCK_LABEL = "Presenter key", "Unlock"
@@ -180,7 +181,7 @@ class PrivateRoom:
 
     def __init__(self, server, make_session: Callable, *, limiter: ClientLimiter, drop_client: Callable,
                  refuse_close_s: float = 8.0):
-        from .sessions import PrivateSessions
+        from .private import PrivateSessions
 
         self.server = server
         self.refuse_close_s = refuse_close_s
@@ -231,7 +232,7 @@ class ClassroomMixin:
 
     def apply_settings(self, settings) -> None:
         """Show and solve saved settings (a restart with --state-file)."""
-        from .controls import matching_grade
+        from ..controls import matching_grade
 
         if settings.preset != self.settings.preset:
             self.load_preset(settings.preset, speed=settings.speed)
@@ -254,8 +255,8 @@ def build_shared(server, session, *, presenter_key: str | None, limiter: ClientL
     if state_file:
         from solver.validation import InputError
 
-        from .controls import Settings
-        from .sessions import StateStore, settings_from_state, settings_to_state
+        from ..controls import Settings
+        from .state_store import StateStore, settings_from_state, settings_to_state
 
         store = StateStore(state_file)
         saved = store.load()
@@ -276,9 +277,9 @@ def build_private(server, *, library, preset: str, speed: float, animation: bool
     one Session per admitted browser built on its ``client.gui``/``client.scene``."""
     import itertools
 
-    from .limits import FairScheduler
-    from .session import Lanes, Session
-    from .worker import ResultCache, SolverWorker
+    from ..session import Lanes, Session
+    from ..worker import ResultCache, SolverWorker
+    from .fair_queue import FairScheduler
 
     counter = itertools.count(1)
 

@@ -1,6 +1,5 @@
-"""Limits for a room full of browsers: how many may connect, and a fair solver queue for the private mode.
+"""A fair solver queue for the private mode.
 
-* :class:`ClientLimiter`: at most ``max_clients`` admitted clients; the one over the limit is told so.
 * :class:`FairScheduler`: every private sandbox's solver work goes through ONE bounded queue served by a small
   pool of solver processes. Each (client, lane) has one slot (its newest request replaces an older pending one),
   and clients are served round-robin, so one student's sweeps cannot starve the others: with ``n`` clients
@@ -18,41 +17,6 @@ import threading
 import time
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Hashable
-
-
-class ClientLimiter:
-    """Admits clients up to ``max_clients`` (None: no limit); thread-safe."""
-
-    def __init__(self, max_clients: int | None):
-        if max_clients is not None and max_clients < 1:
-            raise ValueError("max_clients must be >= 1")
-        self.max_clients = max_clients
-        self._admitted: set = set()
-        self._lock = threading.Lock()
-        self.refused = 0
-
-    def admit(self, client_id) -> bool:
-        with self._lock:
-            if client_id in self._admitted:
-                return True
-            if self.max_clients is not None and len(self._admitted) >= self.max_clients:
-                self.refused += 1
-                return False
-            self._admitted.add(client_id)
-            return True
-
-    def release(self, client_id) -> None:
-        with self._lock:
-            self._admitted.discard(client_id)
-
-    @property
-    def count(self) -> int:
-        return len(self._admitted)
-
-    def full_notice(self) -> str:
-        return (f"**This dashboard is full.** {self.max_clients} browsers are connected, the limit set by the "
-                f"presenter (`--max-clients {self.max_clients}`). This page retries by itself in a few seconds; "
-                f"you can also ask the presenter for the shared view.")
 
 
 @dataclass
@@ -231,7 +195,7 @@ class FairScheduler:
                     continue
                 i = next(i for i in range(len(self._running)) if self._free(i))
                 self._running[i] = (job, self.executors[i].submit(job.fn, job.request, key=None))
-        from .worker import Event
+        from ..worker import Event
 
         for lane, job, hit in cached:
             lane._deliver(job, Event("result", gen=job.gen, result=hit, cached=True, key=job.key))
@@ -294,7 +258,7 @@ class ScheduledLane:
     """A per-client lane with the ``SolverWorker`` interface, backed by a :class:`FairScheduler`."""
 
     def __init__(self, scheduler: FairScheduler, client, name: str, handler: Callable, cache=None):
-        from .worker import ResultCache
+        from ..worker import ResultCache
 
         self._sched, self.client, self.name, self._handler = scheduler, client, name, handler
         self.cache = cache if cache is not None else ResultCache(16)
@@ -311,7 +275,7 @@ class ScheduledLane:
         return self._gen
 
     def submit(self, fn: str, request: Any, key: Hashable = None) -> int:
-        from .worker import Event
+        from ..worker import Event
 
         with self._lock:
             self._gen += 1
