@@ -4,7 +4,7 @@
 
 The shared mode (default): one :class:`~dashboard.session.Session` on ``server.gui``/``server.scene``, optionally
 under a presenter key. The private mode: one Session per browser, all solver work through a fair queue
-(dashboard/classroom.py, docs/classroom.md). The port is checked before viser binds (viser would silently move to
+(dashboard/classroom/, docs/classroom.md). The port is checked before viser binds (viser would silently move to
 the next free port), the share-tunnel button is hidden, and the solver processes are warmed up at start.
 """
 from __future__ import annotations
@@ -16,8 +16,8 @@ import viser
 
 from solver.validation import InputError
 
-from .session import Lanes, Session  # noqa: F401  (Session is re-exported: dashboard.app.Session)
-from .session_state import CaseLibrary
+from .case_library import CaseLibrary
+from .session import Lanes, Session
 from .worker import SolverWorker
 
 
@@ -64,7 +64,7 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
           refuse_close_s: float = 8.0) -> Dashboard:
     """Start the dashboard and return at once (viser serves from its own thread).
 
-    Args (issue 7, docs/classroom.md): ``mode`` "shared" | "private"; ``presenter_key`` (shared: only the browser
+    Args (docs/classroom.md): ``mode`` "shared" | "private"; ``presenter_key`` (shared: only the browser
     that entered it controls; None: everyone); ``max_clients``; ``state_file`` (shared: saved on change, loaded at
     start); ``workers`` (private: solver processes per lane); ``refuse_close_s`` (how long the "full" notice shows).
 

@@ -14,8 +14,9 @@ import re
 import numpy as np
 
 from . import figures as F
+from .params import NOT_IN_CASE
 
-DASHBOARD_KEYS = ("speed", "sweep_start", "sweep_stop", "sweep_points", "sweep_direction", "sweep_reference")
+DASHBOARD_KEYS = NOT_IN_CASE  # the speed and the sweep settings
 _LINE = re.compile(r"^#% dashboard\.(\w+) = (.+)$")
 
 
@@ -98,52 +99,3 @@ def _jsonable(obj):
     if isinstance(obj, np.generic):
         return obj.item()
     raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
-
-
-class ExportMixin:
-    """Export buttons for a Session; each file goes to the browser that clicked."""
-
-    def _build_export_buttons(self, gui) -> None:
-        with gui.add_folder("Export", expand_by_default=False):
-            buttons = {
-                "html": gui.add_button("Figures (HTML)", hint="all current plots in one offline HTML file"),
-                "csv": gui.add_button("Data (CSV)", hint="time history, and the sweep if there is one"),
-                "json": gui.add_button("Data (JSON)", hint="setting, point solve and sweeps"),
-                "toml": gui.add_button("Setting (TOML)", hint="reopen with run_dashboard.py --preset FILE"),
-            }
-        for kind, button in buttons.items():
-            button.on_click(lambda event, kind=kind: self._export(kind, event.client))
-
-    def export_files(self, kind: str) -> list[tuple[str, bytes]]:
-        """(filename, content) pairs of an export (what the buttons send)."""
-        name = self.case.name
-        if kind == "toml":
-            return [(f"{name}.toml", setting_toml(self.case, self.settings).encode())]
-        if kind == "html":
-            figs = [("Time history", self.fig_time.figure), ("Phase portrait", self.fig_phase.figure),
-                    ("Spectrum", self.fig_spec.figure), ("Amplitude–frequency", self.fig_af.figure),
-                    ("Bifurcation", self.fig_bif.figure)]
-            return [(f"{name}-figures.html", figures_html(figs, title=f"spurdyn: {name}").encode())]
-        if kind == "csv":
-            out = []
-            if self.point_result is not None:
-                out.append((f"{name}-time.csv", point_csv(self.point_result.response).encode()))
-            if self.sweep_runs:
-                out.append((f"{name}-sweep.csv", sweeps_csv(self.sweep_runs).encode()))
-            return out
-        if kind == "json":
-            text = data_json(setting_toml(self.case, self.settings), self.point_result, self.sweep_runs)
-            return [(f"{name}-data.json", text.encode())]
-        raise ValueError(kind)
-
-    def _export(self, kind: str, client) -> None:
-        try:
-            files = self.export_files(kind)
-        except Exception as exc:  # an export must never take the server down
-            self.status.set(error=f"export failed: {exc}")
-            self._show_status()
-            return
-        if client is None:
-            return
-        for filename, content in files:
-            client.send_file_download(filename, content, save_immediately=True)

@@ -1,30 +1,44 @@
-"""One dashboard Session: what a user sees and changes (controls, figures, 3D scene) wired to the solver lanes.
+"""One dashboard Session: the panels a user sees, wired to the solver lanes, its state owned by one thread.
 
-It is built on a viser GUI/scene API pair: ``server.gui``/``server.scene`` for the shared mode (every browser sees
-and moves the same state), or ``client.gui``/``client.scene`` for a private sandbox. The solver lanes come from a
-factory so several Sessions can share a fair scheduler (issue 7); ``controls.set_enabled`` is the hook for a
-presenter lock. Results arrive on the workers' reader threads; viser handle updates are thread-safe.
+A Session is built on a viser GUI/scene pair: ``server.gui``/``server.scene`` in the shared mode (every browser
+sees and moves the same state) or ``client.gui``/``client.scene`` for a private sandbox. It composes
+
+* :class:`~dashboard.panels.controls.ControlsPanel` (the inputs, from the parameter table),
+* :class:`~dashboard.panels.status.StatusPanel`, :class:`~dashboard.panels.plots.PlotsPanel`,
+  :class:`~dashboard.panels.exports.ExportsPanel` and the 3D :class:`~dashboard.scene3d.GearScene`,
+
+and owns a :class:`~dashboard.state.SessionState` through an :class:`~dashboard.state.Inbox` (the lock story is
+in dashboard/state.py). Panels report user actions by callbacks; the session posts them to its inbox, asks the
+solver lanes, and hands results back to the panels to draw. The classroom hooks: ``may_control(client)``
+(presenter key), ``on_settings(settings)`` (state file), ``on_pair_changed(pair)`` (camera).
 """
 from __future__ import annotations
 
-import os
 import threading
 import time
 from dataclasses import dataclass
 
 from solver.validation import InputError, in_range
 
-from . import figures as F
-from .controls import CUSTOM, LIMITS, Controls, iso_tolerance_um, matching_grade, new_seed, settings_from_case
-from .classroom.rooms import ClassroomMixin
-from .export import ExportMixin
+from .case_library import CaseLibrary
 from .jobs import PointRequest, SweepRequest
+from .panels.controls import ControlsPanel
+from .panels.exports import ExportsPanel, ExportSnapshot, export_files
+from .panels.info import error_source_text, pair_text, rpm_text
+from .panels.plots import PlotsPanel
+from .panels.status import StatusPanel
+from .params import BY_KEY, SETTINGS
 from .scene3d import GearScene
-from .session_state import CaseLibrary, StatusLine, case_for, pair_text, rpm_text
+from .settings import CUSTOM, case_from_settings, iso_tolerance_um, matching_grade, new_seed, settings_from_case
+from .state import Inbox, SessionState
 from .worker import Event, SolverWorker
 
-TRACE = bool(os.environ.get("SPURDYN_TRACE"))  # print timings of GUI events and redraws (diagnostics)
 SWEEP_DEBOUNCE_S = 0.6  # a case change restarts the sweep only after the sliders rest this long
+PROGRESS_INTERVAL_S = 0.25  # at most 4 progress updates a second reach the browsers
+# The slider values a grade or a new gear set keeps as the widgets show them (they change tolerance / seed only)
+_KEPT_ON_REDRAW = tuple(p.key for p in SETTINGS if p.change in ("case", "speed") and p.key not in
+                        ("tolerance_um", "seed"))
+
 
 @dataclass
 class Lanes:
@@ -34,359 +48,343 @@ class Lanes:
     sweep: SolverWorker
 
 
-class Session(ExportMixin, ClassroomMixin):
+class Session:
+    """Args:
+        gui, scene, atomic: a viser GUI API, scene API and ``atomic`` context factory (server or client ones).
+        library: the presets on offer; ``preset`` is the one to start with, at ``speed``.
+        lanes_factory: ``lanes_factory(on_point_event, on_sweep_event) -> Lanes``.
+        animation: start with the 3D animation on.
+        view: sweep settings from an exported setting file (``sweep_*`` keys).
+        flush: sends queued messages now (``server.flush``), so the time history travels alone.
+        gears: the 3D view (tests pass a fake); a :class:`GearScene` on ``scene`` by default.
+    """
+
     def __init__(self, *, gui, scene, atomic, library: CaseLibrary, preset: str, speed: float, lanes_factory,
-                 animation: bool = True, view: dict | None = None, flush=None):
-        self.gui, self.library = gui, library
-        self._flush = flush or (lambda: None)
-        self._marker_dirty = False
-        self._last_progress = 0.0
-        self._status_shown = ""
-        self._inputs_at_error: tuple = ()  # the raw GUI values when an input was last refused
-        self._action_lock = threading.RLock()
-        self._first_done = False
+                 animation: bool = True, view: dict | None = None, flush=None, gears=None):
+        self.library = library
+        self.may_control = None  # set by the shared room when a presenter key guards the controls
+        self.on_settings = None  # set when a state file keeps the settings
         self.on_pair_changed = None  # set by serve(): re-frame the cameras
-        self.base_case = library.load(preset)
-        self.settings = settings_from_case(self.base_case, preset, speed)
+        self._flush = flush or (lambda: None)
+        self._sweep_timer: threading.Timer | None = None
+        base = library.load(preset)
+        settings = settings_from_case(base, preset, speed)
         sweep_view = {k: v for k, v in (view or {}).items() if k.startswith("sweep_")}
         if sweep_view:  # from an exported setting file
-            self.settings = self.settings.replace(**sweep_view).validated()
-        self.case = self.base_case
-        self.point_result = None
-        self.sweep_runs: list = []
-        self.sweep_refining = False
-        self._t_submit: dict[int, float] = {}
-        self._what: dict[int, str] = {}
-        self._sweep_timer: threading.Timer | None = None
-        self.status = StatusLine()
-        self.lanes: Lanes = lanes_factory(self._on_point_event, self._on_sweep_event)
-        self._build_gui(preset)
-        self.gears = GearScene(scene, atomic=atomic)
-        self.gears.animate = animation
-        self.controls.animate.value = animation
-        self.gears.set_pair(self.case.pair)
-        self.gears.start()
-        self._refresh_info()
-        self.request_point()
-        self.request_sweep()
-
-    # --- layout ---
-    def _build_gui(self, preset: str) -> None:
-        gui = self.gui
+            settings = settings.replace(**sweep_view).validated()
+        self.state = SessionState(base_case=base, case=base, settings=settings)
+        self.inbox = Inbox("session")
+        self.lanes: Lanes = lanes_factory(lambda ev: self.inbox.post(self._on_point_event, ev),
+                                          lambda ev: self.inbox.post(self._on_sweep_event, ev))
         gui.add_markdown("**spurdyn** · spur gear pair with backlash, mesh stiffness and profile errors "
                          "(Bonori & Pellicano 2007)")
-        self.status_md = gui.add_markdown(self.status.render())
-        self.progress = gui.add_progress_bar(0.0, animated=True, visible=False)
-        self.controls = Controls(gui, presets=self.library.names(), settings=self.settings, on_change=self._changed)
-        self.controls.grade.value = matching_grade(self.case.pair, self.settings.tolerance_um)
-        self._build_export_buttons(gui)
-        panel = gui.add_panel()
-        with panel.add_tab("Time history"):
-            self.fig_time = gui.add_plotly(F.empty("Time history"), aspect=0.62, config={"displayModeBar": False})
-        with panel.add_tab("Phase portrait"):
-            self.fig_phase = gui.add_plotly(F.empty("Phase portrait"), aspect=0.8, config={"displayModeBar": False})
-        with panel.add_tab("Spectrum"):
-            self.fig_spec = gui.add_plotly(F.empty("Spectrum"), aspect=0.62, config={"displayModeBar": False})
-        panel.dock_right()
-        panel.set_width(470)
-        panel2 = gui.add_panel()
-        with panel2.add_tab("Amplitude–frequency"):
-            self.fig_af = gui.add_plotly(F.empty("Amplitude–frequency"), aspect=0.62, config={"displayModeBar": False})
-            self._speed_pickers(gui, "af")
-        with panel2.add_tab("Bifurcation"):
-            self.fig_bif = gui.add_plotly(F.empty("Bifurcation diagram"), aspect=0.62,
-                                          config={"displayModeBar": False})
-            self._speed_pickers(gui, "bif")
-        panel2.dock_below(panel)
-        self.panels = (panel, panel2)
+        self.status = StatusPanel(gui)
+        self.controls = ControlsPanel(gui, presets=library.names(), settings=settings, on_change=self._user_change)
+        self.controls.grade.value = matching_grade(base.pair, settings.tolerance_um)
+        self.exports = ExportsPanel(gui, on_export=lambda kind, client: self.inbox.post(self._export, kind, client))
+        self.plots = PlotsPanel(gui, speed=settings.speed, on_goto_speed=self._user_goto_speed)
+        self.gears = gears if gears is not None else GearScene(scene, atomic=atomic)
+        self.gears.animate = animation
+        self.controls.widgets["animate"].value = animation
+        self.gears.set_pair(base.pair)
+        self.gears.start()
+        self.inbox.post(self._start)
 
-    def _speed_pickers(self, gui, tag: str) -> None:
-        """viser 1.1.1 forwards no plotly click events to Python, so a speed is chosen here instead."""
-        num = gui.add_number("Speed from diagram Ω", round(self.settings.speed, 3), step=0.001,
-                             hint="type a speed read off the diagram and press Go: it moves the speed slider")
-        go = gui.add_button("Go to this speed")
-        notable = gui.add_dropdown("Notable speeds", ("—",), initial_value="—",
-                                   hint="largest amplitude and where the period changes, from the sweep")
+    @property
+    def case(self):
+        return self.state.case
 
-        @go.on_click
-        def _(event) -> None:
-            if not self.allowed(event.client):  # presenter check (issue 7), also in _changed
-                return
-            with self._action_lock:
-                self.goto_speed(num.value)
+    @property
+    def settings(self):
+        return self.state.settings
 
-        @notable.on_update
-        def _(event) -> None:
-            if event.client is None or notable.value == "—" or not self.allowed(event.client):
-                return
-            try:
-                speed = float(notable.value.split("Ω = ")[1].split()[0])
-            except (IndexError, ValueError):
-                return
-            with self._action_lock:
-                self.goto_speed(speed)
+    def exempt_uuids(self) -> list[str]:
+        """Inputs anyone may use, presenter or not (a download goes to the clicker only)."""
+        return [h._impl.uuid for h in self.exports.handles()]
 
-        setattr(self, f"_picker_{tag}", (num, notable))
+    # --- from other threads: each posts to the inbox ---
+    def report_input_error(self, reason: str) -> None:
+        """A refused value (by the guard, a range check, a preset file): shown until the inputs change."""
+        self.inbox.post(self._report_input_error, reason)
 
-    # --- user actions ---
-    def _changed(self, kind: str, client) -> None:
-        if TRACE:
-            print(f"[trace {time.monotonic():.3f}] gui {kind}", flush=True)
-        if not self.allowed(client):  # a viewer without control (the GUI guard drops these before they get here)
-            return
-        # viser runs callbacks on a thread pool: two quick inputs must not interleave (a preset load half-applied)
-        with self._action_lock:
-            self._apply_change(kind)
+    def apply_settings(self, settings) -> None:
+        """Show and solve saved settings (a restart with --state-file)."""
+        self.inbox.post(self._apply_settings, settings)
+
+    def set_presenter_text(self, text: str) -> None:
+        self.inbox.post(self.status.set, presenter=text)
+
+    def _user_change(self, kind: str, client) -> None:
+        if self._allowed(client):
+            self.inbox.post(self._apply_change, kind)
+
+    def _user_goto_speed(self, speed, client) -> None:
+        if self._allowed(client):
+            self.inbox.post(self._goto_speed, speed)
+
+    def _allowed(self, client) -> bool:
+        """A viewer without control (the wire guard drops its updates before they get here): put the widgets
+        back to the current settings."""
+        if self.may_control is None or self.may_control(client):
+            return True
+        self.inbox.post(self._snap_back)
+        return False
+
+    # --- everything below runs on the inbox thread ---
+    def _start(self) -> None:
+        self._refresh_info()
+        self._request_point()
+        self._request_sweep()
+
+    def _snap_back(self) -> None:
+        self.controls.show(self.state.settings, grade=str(self.controls.grade.value))
 
     def _apply_change(self, kind: str) -> None:
-        c = self.controls
+        c, st = self.controls, self.state
         if kind == "preset":
-            self.load_preset(str(c.preset.value))
+            self._load_preset(str(c.value("preset")))
         elif kind == "case":
-            self.controls.grade.value = matching_grade(self.case.pair, c.read_tolerance())
+            c.grade.value = matching_grade(st.case.pair, c.read_tolerance())
             self._case_changed()
         elif kind == "speed":
-            self._marker_dirty = True  # the diagrams' speed marker follows once the new point is drawn
-            self.request_point()
+            st.marker_dirty = True  # the diagrams' speed marker follows once the new point is drawn
+            self._request_point()
         elif kind == "grade":
             if c.grade.value != CUSTOM:
                 grade = int(str(c.grade.value).rsplit(" ", 1)[1])
                 try:
-                    tol = iso_tolerance_um(self.case.pair, grade)
+                    tol = iso_tolerance_um(st.case.pair, grade)
                 except InputError as err:
-                    self.report_input_error(str(err))
+                    self._report_input_error(str(err))
                     return
-                c.show(self.settings.replace(tolerance_um=tol, **self._live()), grade=str(c.grade.value))
+                c.show(st.settings.replace(tolerance_um=tol, **self._kept()), grade=str(c.grade.value))
                 self._case_changed()
         elif kind == "new_set":
-            c.show(self.settings.replace(seed=new_seed(), **self._live()), grade=str(c.grade.value))
+            c.show(st.settings.replace(seed=new_seed(), **self._kept()), grade=str(c.grade.value))
             self._case_changed()
         elif kind == "sweep":
-            self.request_sweep()
+            self._request_sweep()
         elif kind == "view":
             self._draw_point()
         elif kind == "animation":
-            self.gears.animate = bool(c.animate.value)
-            self.gears.rate_cycles_per_s = float(c.rate.value)
-            self.gears.magnification = float(c.magnify.value)
+            self.gears.animate = bool(c.value("animate"))
+            self.gears.rate_cycles_per_s = float(c.value("rate"))
+            self.gears.magnification = float(c.value("magnify"))
 
-    def _live(self) -> dict:
-        """The slider values not part of the change being applied (keep them when re-showing settings)."""
-        c = self.controls
-        return dict(torque_Nm=c.torque.value, damping_ratio=c.zeta.value, speed=c.speed.value,
-                    errors_enabled=bool(c.errors.value), smoothing=bool(c.smoothing.value))
+    def _kept(self) -> dict:
+        values = {k: self.controls.value(k) for k in _KEPT_ON_REDRAW}
+        return {k: bool(v) if BY_KEY[k].widget == "checkbox" else v for k, v in values.items()}
 
     def _case_changed(self) -> None:
-        if self.request_point():
+        if self._request_point():
             self._schedule_sweep()
 
-    def load_preset(self, name: str, *, speed: float | None = None) -> None:
+    def _load_preset(self, name: str, *, speed: float | None = None) -> None:
+        st = self.state
         try:
             base = self.library.load(name)
         except InputError as err:
-            self.report_input_error(str(err))
+            self._report_input_error(str(err))
             return
-        self.base_case = base
-        self.settings = settings_from_case(base, name, self.controls.speed.value if speed is None else speed,
-                                           previous=self.settings)
-        self.controls.show(self.settings, grade=matching_grade(base.pair, self.settings.tolerance_um))
-        self.case = base
+        st.base_case = base
+        st.settings = settings_from_case(base, name, self.controls.value("speed") if speed is None else speed,
+                                         previous=st.settings)
+        self.controls.show(st.settings, grade=matching_grade(base.pair, st.settings.tolerance_um))
+        st.case = base
         self.gears.set_pair(base.pair)
         if self.on_pair_changed is not None:
             self.on_pair_changed(base.pair)
-        self.sweep_runs = []
+        st.sweep_runs = []
         self._refresh_info()
-        self.request_point()
-        self.request_sweep()
+        self._request_point()
+        self._request_sweep()
 
-    def goto_speed(self, speed) -> None:
+    def _goto_speed(self, speed) -> None:
+        p = BY_KEY["speed"]
         try:
-            v = in_range("Speed from diagram Ω", speed, lo=LIMITS["speed"][0], hi=LIMITS["speed"][1])
+            v = in_range("Speed from diagram Ω", speed, lo=p.lo, hi=p.hi)
         except InputError as err:
-            self.report_input_error(str(err))
+            self._report_input_error(str(err))
             return
         self.controls.set_speed(v)
-        self._marker_dirty = True
-        self.request_point()
+        self.state.marker_dirty = True
+        self._request_point()
+
+    def _apply_settings(self, settings) -> None:
+        if settings.preset != self.state.settings.preset:
+            self._load_preset(settings.preset, speed=settings.speed)
+        self.controls.show(settings, grade=matching_grade(self.state.base_case.pair, settings.tolerance_um))
+        self.state.settings = settings
+        if self._request_point():
+            self._request_sweep()
 
     # --- the status line's errors ---
-    def report_input_error(self, reason: str) -> None:
-        """A refused value (by the guard, a range check, a preset file): shown until the inputs change."""
-        self._inputs_at_error = self.controls.raw_values()
+    def _report_input_error(self, reason: str) -> None:
+        self.state.inputs_at_error = self.controls.raw_values()
         self.status.set(input_error=reason)
-        self._show_status()
 
     def _clear_errors(self) -> None:
         """A new request: the solver's last error is over; a refused input only once the inputs differ."""
-        self.status.set(error="")
-        if self.controls.raw_values() != self._inputs_at_error:
-            self.status.set(input_error="")
+        self.status.line.set(error="")
+        if self.controls.raw_values() != self.state.inputs_at_error:
+            self.status.line.set(input_error="")
 
     # --- requests ---
     def _read(self):
         """(Settings, Case) from the GUI, or None after reporting the bad input in the status line."""
         try:
             s = self.controls.read()
-            case = case_for(self.base_case, s)
+            case = case_from_settings(self.state.base_case, s)
         except InputError as err:
-            self.report_input_error(str(err))
+            self._report_input_error(str(err))
             return None
         return s, case
 
-    def request_point(self) -> bool:
+    def _request_point(self) -> bool:
         got = self._read()
         if got is None:
             return False
-        self.settings, self.case = got
+        st = self.state
+        st.settings, st.case = got
+        s = st.settings
         self._clear_errors()
-        self.status.set(point=f"solving Ω = {self.settings.speed:.3f}…")
-        self._show_status()
-        gen = self.lanes.point.submit("dashboard.jobs:point", PointRequest(self.case, self.settings.speed),
-                                      key=("point", self.case, self.settings.speed))
-        s = self.settings
-        for tag in ("af", "bif"):  # the diagram speed boxes follow the slider
-            getattr(self, f"_picker_{tag}")[0].value = round(s.speed, 3)
-        self._t_submit[gen] = time.perf_counter()
-        self._what[gen] = f"T = {s.torque_Nm:g} N m, ζ = {s.damping_ratio:g}, Ω = {s.speed:.3f}"
-        self._prune(gen)
-        self.settings_applied()
+        self.status.set(point=f"solving Ω = {s.speed:.3f}…")
+        gen = self.lanes.point.submit("dashboard.jobs:point", PointRequest(st.case, s.speed),
+                                      key=("point", st.case, s.speed))
+        self.plots.follow_speed(s.speed)
+        st.submitted_s[gen] = time.perf_counter()
+        st.described[gen] = f"T = {s.torque_Nm:g} N m, ζ = {s.damping_ratio:g}, Ω = {s.speed:.3f}"
+        st.forget_before(gen)
+        self._settings_applied()
         return True
-
-    def _prune(self, gen: int) -> None:
-        """Stale generations never report back: drop their bookkeeping."""
-        for d in (self._t_submit, self._what):
-            for g in [g for g in list(d) if g < gen - 200]:
-                d.pop(g, None)
 
     def _schedule_sweep(self) -> None:
         if self._sweep_timer is not None:
             self._sweep_timer.cancel()
         self.lanes.sweep.cancel()  # the running sweep is for inputs that no longer hold
-        self._sweep_timer = threading.Timer(SWEEP_DEBOUNCE_S, self.request_sweep)
+        self._sweep_timer = threading.Timer(SWEEP_DEBOUNCE_S, self.inbox.post, args=(self._request_sweep,))
         self._sweep_timer.daemon = True
         self._sweep_timer.start()
 
-    def request_sweep(self) -> None:
+    def _request_sweep(self) -> None:
         got = self._read()
         if got is None:
             return
         s, case = got
         req = SweepRequest(case, s.sweep_start, s.sweep_stop, s.sweep_points, s.sweep_direction, s.sweep_reference)
-        self.sweep_refining = True
+        self.state.sweep_refining = True
         self._clear_errors()
         self.status.set(sweep="sweep: queued")
-        self._show_status()
         gen = self.lanes.sweep.submit("dashboard.jobs:sweep", req, key=("sweep", req))
-        self._t_submit[gen] = time.perf_counter()
-        self.settings_applied()
+        self.state.submitted_s[gen] = time.perf_counter()
+        self._settings_applied()
 
-    # --- results (worker reader threads) ---
+    def _settings_applied(self) -> None:
+        if self.on_settings is not None:
+            try:
+                self.on_settings(self.state.settings)
+            except Exception as exc:  # a full disk must not stop the lecture
+                self.status.set(error=f"could not save the state file: {exc}")
+
+    # --- results ---
     def _on_point_event(self, ev: Event) -> None:
         if ev.stale and ev.kind != "restarted":
             return
+        st, status = self.state, self.status
         if ev.kind == "result":
-            t0 = self._t_submit.pop(ev.gen, None)
-            self.point_result = ev.result
+            t0 = st.submitted_s.pop(ev.gen, None)
+            st.point_result = ev.result
             self._draw_point()
             # a cache hit is answered inside submit(), before its submit time is recorded: no wall time then
             took = f" in {(time.perf_counter() - t0) * 1e3:.0f} ms" if t0 else ""
             how = "cached" if ev.cached else f"solver {ev.result.solve_seconds * 1e3:.0f} ms"
             if ev.result.model_seconds > 0.05:  # a new torque or gear set: stiffness / errors rebuilt
                 how += f", model {ev.result.model_seconds * 1e3:.0f} ms"
-            if not self._first_done:  # the first request also waited for the solver's warm-up
-                self._first_done, how = True, how + ", incl. solver start-up"
-            what = self._what.pop(ev.gen, f"Ω = {ev.result.response.speed:.3f}")
-            self.status.set(point=f"solved {what}{took} ({how})",
-                            warning="; ".join(ev.result.warnings))
-            self.controls.rpm.content = rpm_text(ev.result, self.settings.speed)
+            if not st.first_done:  # the first request also waited for the solver's warm-up
+                st.first_done, how = True, how + ", incl. solver start-up"
+            what = st.described.pop(ev.gen, f"Ω = {ev.result.response.speed:.3f}")
+            status.line.set(point=f"solved {what}{took} ({how})", warning="; ".join(ev.result.warnings))
+            self.controls.rpm.content = rpm_text(ev.result, st.settings.speed)
             self._refresh_info()
         elif ev.kind == "error":
-            self.status.set(point="solve failed", error=ev.message.splitlines()[0])
+            status.line.set(point="solve failed", error=ev.message.splitlines()[0])
         elif ev.kind == "restarted":
-            self.status.set(error=f"solver restarted: {ev.message}")
+            status.line.set(error=f"solver restarted: {ev.message}")
         elif ev.kind == "ready":
-            self.status.set(ready=f"solver ready (warm-up {ev.seconds:.1f} s)" + (f"; {ev.message}" if ev.message else ""))
-        self._show_status()
+            status.line.set(ready=f"solver ready (warm-up {ev.seconds:.1f} s)" +
+                            (f"; {ev.message}" if ev.message else ""))
+        status.show()
 
     def _on_sweep_event(self, ev: Event) -> None:
         if ev.stale and ev.kind != "restarted":
             return
+        st, status = self.state, self.status
         if ev.kind == "progress":
             now = time.monotonic()
-            if now - self._last_progress < 0.25:  # at most 4 progress updates a second reach the browsers
+            if now - st.last_progress_s < PROGRESS_INTERVAL_S:
                 return
-            self._last_progress = now
-            self.progress.visible = True
-            self.progress.value = 100.0 * ev.done / max(ev.total, 1)
-            self.status.set(sweep=f"sweep {100.0 * ev.done / max(ev.total, 1):.0f}%")
+            st.last_progress_s = now
+            percent = 100.0 * ev.done / max(ev.total, 1)
+            status.show_progress(percent)
+            status.line.set(sweep=f"sweep {percent:.0f}%")
         elif ev.kind in ("partial", "result"):
             final = ev.kind == "result" and ev.result.final
-            self.sweep_runs, self.sweep_refining = ev.result.runs, not final
+            st.sweep_runs, st.sweep_refining = ev.result.runs, not final
             self._redraw_sweeps()
-            self._update_notable()
+            self.plots.show_notable(st.sweep_runs)
             if final:
-                self.progress.visible = False
+                status.show_progress(None)
                 how = "cached" if ev.cached else f"{ev.seconds:.1f} s"
-                self.status.set(sweep=f"sweep done ({len(self.sweep_runs)} runs, {how})",
+                status.line.set(sweep=f"sweep done ({len(st.sweep_runs)} runs, {how})",
                                 sweep_warning="; ".join(ev.result.warnings))
             else:
-                self.status.set(sweep="sweep: coarse grid shown, refining…")
+                status.line.set(sweep="sweep: coarse grid shown, refining…")
         elif ev.kind == "cancelled":
-            self.progress.visible = False
-            self.status.set(sweep="sweep cancelled (inputs changed)")
+            status.show_progress(None)
+            status.line.set(sweep="sweep cancelled (inputs changed)")
         elif ev.kind == "error":
-            self.progress.visible = False
-            self.status.set(sweep="sweep failed", error=ev.message.splitlines()[0])
+            status.show_progress(None)
+            status.line.set(sweep="sweep failed", error=ev.message.splitlines()[0])
         elif ev.kind == "restarted":
-            self.status.set(error=f"sweep solver restarted: {ev.message}")
-        self._show_status()
+            status.line.set(error=f"sweep solver restarted: {ev.message}")
+        status.show()
 
     # --- drawing ---
     def _draw_point(self) -> None:
-        res = self.point_result
+        res = self.state.point_result
         if res is None:
             return
         c = self.controls
-        resp = res.response
-        self.fig_time.figure = F.time_history(resp, show_error=bool(c.show_error.value),
-                                              show_contact=bool(c.show_contact.value))
-        # The time history goes out alone first: the browser redraws every mounted plot of a message window in
-        # one go (hidden tabs included), so the others follow in the next window.
-        self._flush()
-        if TRACE:
-            print(f"[trace {time.monotonic():.3f}] time plot queued", flush=True)
-        self.gears.set_response(resp)
-        self.fig_phase.figure = F.phase_portrait(resp)
-        self.fig_spec.figure = F.spectrum(resp)
-        if self._marker_dirty:
-            self._marker_dirty = False
+        self.plots.draw_point(res.response, show_error=bool(c.value("show_error")),
+                              show_contact=bool(c.value("show_contact")), flush=self._flush)
+        self.gears.set_response(res.response)
+        if self.state.marker_dirty:
+            self.state.marker_dirty = False
             self._flush()
             self._redraw_sweeps()
 
     def _redraw_sweeps(self) -> None:
-        if not self.sweep_runs:
-            return
-        sp = float(self.controls.speed.value)
-        self.fig_af.figure = F.amplitude_frequency(self.sweep_runs, current_speed=sp, refining=self.sweep_refining)
-        self.fig_bif.figure = F.bifurcation(self.sweep_runs, current_speed=sp, refining=self.sweep_refining)
-
-    def _update_notable(self) -> None:
-        options = ("—",) + tuple(f"{label}: Ω = {s:.3f}" for label, s in F.notable_speeds(self.sweep_runs))
-        for tag in ("af", "bif"):
-            num, notable = getattr(self, f"_picker_{tag}")
-            notable.options = options
+        st = self.state
+        self.plots.draw_sweeps(st.sweep_runs, current_speed=float(self.controls.value("speed")),
+                               refining=st.sweep_refining)
 
     def _refresh_info(self) -> None:
-        self.controls.pair_info.content = pair_text(self.case)
-        self.controls.error_info.content = self.status.error_source_text(self.case)
+        self.controls.pair_info.content = pair_text(self.state.case)
+        self.controls.error_info.content = error_source_text(self.state.case)
 
-    def _show_status(self) -> None:
-        text = self.status.render()
-        if text != self._status_shown:  # unchanged markdown is not re-sent
-            self._status_shown = text
-            self.status_md.content = text
+    def _export(self, kind: str, client) -> None:
+        st = self.state
+        snap = ExportSnapshot(st.case, st.settings, st.point_result, list(st.sweep_runs), self.plots.figures())
+        try:
+            files = export_files(kind, snap)
+        except Exception as exc:  # an export must never take the server down
+            self.status.set(error=f"export failed: {exc}")
+            return
+        for filename, content in files:
+            client.send_file_download(filename, content, save_immediately=True)
 
     def close(self) -> None:
         self.gears.stop()
         if self._sweep_timer is not None:
             self._sweep_timer.cancel()
+        self.inbox.close()

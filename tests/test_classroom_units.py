@@ -198,7 +198,7 @@ def test_dropped_client_frees_its_slots():
 
 # --- state file ---
 def test_state_store_atomic_debounced_roundtrip(tmp_path):
-    from dashboard.controls import Settings
+    from dashboard.settings import Settings
     from dashboard.classroom.state_store import StateStore, settings_from_state, settings_to_state
 
     path = tmp_path / "state.json"
@@ -315,7 +315,7 @@ def _dispatch_from_another_thread(sched) -> None:
 
 
 def test_a_request_started_by_another_thread_is_not_cancelled_by_its_own_submit():
-    """The private-mode stall of issue 7 (one of ten clients stuck at "sweep: queued"): a submit put its job in
+    """The private-mode stall (one of ten clients stuck at "sweep: queued"): a submit put its job in
     the queue, another thread's dispatch started it, then the submit's cancel of the lane's *older* running job
     matched this new job and stopped it; the lane never heard back."""
     sched = FairScheduler(1, FakeExecutor)

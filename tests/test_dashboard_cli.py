@@ -53,7 +53,7 @@ def test_busy_port_is_an_error_and_other_hosts_warn():
 def test_exported_setting_file_starts_the_dashboard_where_it_was(tmp_path):
     import signal
 
-    from dashboard.controls import case_from_settings, settings_from_case
+    from dashboard.settings import case_from_settings, settings_from_case
     from dashboard.export import setting_toml
     from presets.loader import load_case
 
@@ -83,7 +83,7 @@ def test_exported_setting_file_starts_the_dashboard_where_it_was(tmp_path):
 def test_exported_setting_reproduces_the_dashboard_solve_through_the_solver_cli(tmp_path):
     import json
 
-    from dashboard.controls import case_from_settings, settings_from_case
+    from dashboard.settings import case_from_settings, settings_from_case
     from dashboard.export import read_dashboard_comments, setting_toml
     from dashboard.jobs import PointRequest, point
     from presets.loader import load_case

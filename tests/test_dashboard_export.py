@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from dashboard.controls import (Settings, as_int, case_from_settings, iso_tolerance_um, matching_grade,
-                                settings_from_case)
+from dashboard.params import BY_KEY, as_whole
+from dashboard.settings import Settings, case_from_settings, iso_tolerance_um, matching_grade, settings_from_case
 from dashboard.export import (data_json, figures_html, point_csv, read_dashboard_comments, setting_toml,
                               sweeps_csv)
 from dashboard.jobs import PointRequest, SweepRequest, point, sweep
@@ -67,11 +67,11 @@ def test_bad_gui_values_name_the_field(base, bad):
     assert str(err.value).split()[0] in ("Torque", "Damping", "Speed", "Sweep", "Involute", "Seed")
 
 
-def test_as_int():
-    assert as_int("Seed", 7.0) == 7
+def test_as_whole():
+    assert as_whole("Seed", 7.0) == 7
     for v in (float("nan"), 2.5, None, "x"):
         with pytest.raises(InputError):
-            as_int("Seed", v)
+            as_whole("Seed", v)
 
 
 def test_setting_toml_reopens_exactly(base, tmp_path):
@@ -111,8 +111,8 @@ def test_data_exports(base, tmp_path):
 
 
 def test_every_iso_grade_fits_the_tolerance_slider(base):
-    from dashboard.controls import ISO_GRADES, _clip
+    from dashboard.settings import ISO_GRADES
 
     for g in ISO_GRADES:
         for v in iso_tolerance_um(base.pair, g):
-            assert _clip(v, "tolerance_um") == v  # the slider can show it exactly (no silent rounding)
+            assert BY_KEY["tolerance_um"].to_track(v) == v  # the slider can show it exactly (no silent rounding)

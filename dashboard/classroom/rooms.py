@@ -19,7 +19,6 @@ from .access import PresenterLock
 from .client_limit import ClientLimiter
 from .guard import GuiGuard, send_to_client, set_disabled_for
 
-EXPORT_LABELS = ("Figures (HTML)", "Data (CSV)", "Data (JSON)", "Setting (TOML)")  # a download goes to the clicker
 KEY_LABEL, UNLOCK_LABEL = "Presenter key", "Unlock"
 HANDOVER_LABEL, HANDOVER_BUTTON, RELEASE_BUTTON = "Hand control to", "Hand over", "Release control"
 NOBODY = "— nobody (release) —"
@@ -29,12 +28,10 @@ _MASK_CSS = ('<style>div.mantine-Flex-root:has(label[for="{uuid}"]) input '
              '{{ -webkit-text-security: disc; text-security: disc; }}</style>')
 
 
-def _input_uuids(gui, exempt_labels=EXPORT_LABELS) -> tuple[list[str], list[str]]:
-    """(protected, exempt) uuids of a GUI API's inputs."""
-    prot, ex = [], []
-    for uuid, h in list(gui._gui_input_handle_from_uuid.items()):
-        (ex if getattr(h._impl.props, "label", "") in exempt_labels else prot).append(uuid)
-    return prot, ex
+def _input_uuids(gui, exempt: list[str]) -> tuple[list[str], list[str]]:
+    """(protected, exempt) uuids of a GUI API's inputs: every input is protected but the ``exempt`` ones."""
+    uuids = list(gui._gui_input_handle_from_uuid)
+    return [u for u in uuids if u not in exempt], [u for u in uuids if u in exempt]
 
 
 def refuse(server, client, limiter: ClientLimiter, close_after_s: float) -> None:
@@ -66,7 +63,7 @@ class SharedRoom:
                  refuse_close_s: float = 8.0):
         self.server, self.session, self.lock, self.limiter = server, session, lock, limiter
         self.refuse_close_s = refuse_close_s
-        self.protected, exempt = _input_uuids(server.gui)
+        self.protected, exempt = _input_uuids(server.gui, session.exempt_uuids())
         self.panels: dict = {}
         self._lock = threading.RLock()
         self.guard = GuiGuard(server._websock_server, server.gui,
@@ -193,7 +190,7 @@ class PrivateRoom:
     def _make(self, make_session: Callable) -> Callable:
         def build(client):
             session = make_session(client)
-            _, exempt = _input_uuids(client.gui)
+            _, exempt = _input_uuids(client.gui, session.exempt_uuids())
             GuiGuard(client._websock_connection, client.gui,
                      send=lambda cid, msg: client._websock_connection.queue_message(msg), exempt=exempt,
                      on_rejected=lambda cid, h, v, reason: session.report_input_error(reason))
@@ -206,46 +203,6 @@ class PrivateRoom:
             sched.close()
 
 
-class ClassroomMixin:
-    """What a Session needs for the classroom modes (mixed into dashboard.session.Session).
-
-    ``may_control(client) -> bool`` (None: everyone) is checked in every user callback, after the guard;
-    ``on_settings(settings)`` is called whenever valid settings were applied (the shared state file).
-    """
-
-    may_control: Callable | None = None
-    on_settings: Callable | None = None
-
-    def allowed(self, client) -> bool:
-        """Whether this client may change the state; if not, the widgets are put back to the current settings."""
-        if self.may_control is None or self.may_control(client):
-            return True
-        self.controls.show(self.settings, grade=str(self.controls.grade.value))
-        return False
-
-    def settings_applied(self) -> None:
-        if self.on_settings is not None:
-            try:
-                self.on_settings(self.settings)
-            except Exception as exc:  # a full disk must not stop the lecture
-                self.status.set(error=f"could not save the state file: {exc}")
-
-    def apply_settings(self, settings) -> None:
-        """Show and solve saved settings (a restart with --state-file)."""
-        from ..controls import matching_grade
-
-        if settings.preset != self.settings.preset:
-            self.load_preset(settings.preset, speed=settings.speed)
-        self.controls.show(settings, grade=matching_grade(self.base_case.pair, settings.tolerance_um))
-        self.settings = settings
-        if self.request_point():
-            self.request_sweep()
-
-    def set_presenter_text(self, text: str) -> None:
-        self.status.set(presenter=text)
-        self._show_status()
-
-
 def build_shared(server, session, *, presenter_key: str | None, limiter: ClientLimiter, state_file: str | None,
                  refuse_close_s: float = 8.0):
     """The shared mode's room (presenter lock when a key is given) and state file. Returns (room, store)."""
@@ -255,7 +212,7 @@ def build_shared(server, session, *, presenter_key: str | None, limiter: ClientL
     if state_file:
         from solver.validation import InputError
 
-        from ..controls import Settings
+        from ..settings import Settings
         from .state_store import StateStore, settings_from_state, settings_to_state
 
         store = StateStore(state_file)

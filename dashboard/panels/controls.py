@@ -1,0 +1,147 @@
+"""The input widgets, built from the parameter table (:mod:`dashboard.params`) on any viser GUI API.
+
+``server.gui`` for the shared mode, ``client.gui`` for a private sandbox. Widgets are kept by parameter key
+(``panel.widgets["torque_Nm"]``). A user's change is reported as ``on_change(kind, client)`` with the kind from the
+table ("case", "speed", "preset", "view", "animation") or of the extra controls ("grade", "new_set", "sweep" for
+the Apply button). Values are validated by ``Settings.validated``: a slider's number box accepts typed numbers
+beyond its track, and raw GUI messages can carry anything.
+"""
+from __future__ import annotations
+
+import math
+
+from ..params import SETTINGS, VIEW, Param, as_whole
+from ..settings import CUSTOM, ISO_GRADES, Settings, grade_label
+
+_SWEEP_FOLDER = SETTINGS[-1].folder
+
+
+class ControlsPanel:
+    """The dashboard's inputs on a viser GUI API.
+
+    Args:
+        gui: ``server.gui`` or ``client.gui``.
+        presets: the preset dropdown's choices.
+        settings: the initial values.
+        on_change: ``on_change(kind, client)``, called on viser's callback threads for user actions only.
+    """
+
+    def __init__(self, gui, *, presets: list[str], settings: Settings, on_change):
+        self.on_change = on_change
+        self.widgets: dict = {}
+        self._tol_pair = tuple(settings.tolerance_um)  # one slider shows both gears' tolerance; keep the pair
+        options = {"preset": tuple(presets)}
+        folders: dict[str, list[Param]] = {}
+        for p in SETTINGS + VIEW:
+            folders.setdefault(p.folder, []).append(p)
+        initial = {p.key: getattr(settings, p.key) for p in SETTINGS} | {p.key: p.default for p in VIEW}
+        for folder, params in folders.items():
+            with gui.add_folder(folder, expand_by_default=folder != _SWEEP_FOLDER):
+                for p in params:
+                    self.widgets[p.key] = _add_widget(gui, p, initial[p.key], options.get(p.key, p.options))
+                    self._add_extras_after(gui, p.key)
+        self._wire()
+
+    def _add_extras_after(self, gui, key: str) -> None:
+        """The controls that are not parameters: info lines, the grade picker, buttons."""
+        if key == "preset":
+            self.pair_info = gui.add_markdown("")
+        elif key == "speed":
+            self.rpm = gui.add_markdown("")
+        elif key == "tolerance_um":
+            self.grade = gui.add_dropdown("ISO 1328 grade", (CUSTOM,) + tuple(grade_label(g) for g in ISO_GRADES),
+                                          initial_value=CUSTOM, hint="sets each gear's F_α from ISO 1328-1:1995")
+        elif key == "seed":
+            self.new_set = gui.add_button("New gear set", hint="a new random seed: another gear pair, same tolerance")
+            self.error_info = gui.add_markdown("")
+        elif key == SETTINGS[-1].key:
+            self.sweep_apply = gui.add_button("Apply sweep settings")
+
+    def _wire(self) -> None:
+        for p in SETTINGS + VIEW:
+            if p.change != "sweep":  # sweep settings wait for the Apply button
+                self.widgets[p.key].on_update(self._cb(p.change, p.key))
+        self.grade.on_update(self._cb("grade"))
+        self.new_set.on_click(self._cb("new_set"))
+        self.sweep_apply.on_click(self._cb("sweep"))
+
+    def _cb(self, kind: str, key: str = ""):
+        def cb(event) -> None:
+            if event.client is None:  # a programmatic update (show, set_speed): not a user action
+                return
+            if key == "tolerance_um":
+                self._tol_pair = (float(self.widgets[key].value),) * 2  # the slider sets both gears
+            self.on_change(kind, event.client)
+        return cb
+
+    # --- reading ---
+    def value(self, key: str):
+        return self.widgets[key].value
+
+    def read_tolerance(self) -> tuple[float, float]:
+        tol = float(self.widgets["tolerance_um"].value)
+        return self._tol_pair if math.isclose(self._tol_pair[0], tol) else (tol, tol)
+
+    def read(self) -> Settings:
+        """The current GUI values as validated Settings (InputError names the field)."""
+        values = {}
+        for p in SETTINGS:
+            v = self.widgets[p.key].value
+            if p.pair:
+                v = self.read_tolerance()
+            elif p.widget == "int":
+                v = as_whole(p.field, v)
+            elif p.widget == "checkbox":
+                v = bool(v)
+            elif p.widget == "dropdown":
+                v = str(v)
+            values[p.key] = v
+        return Settings(**values).validated()
+
+    def raw_values(self) -> tuple[str, ...]:
+        """Every input of the case and the sweep as the widgets hold it now (repr: NaN equals itself here)."""
+        return tuple(repr(self.widgets[p.key].value) for p in SETTINGS) + (repr(self.grade.value),)
+
+    # --- showing (programmatic: callbacks see client None and ignore it) ---
+    def show(self, s: Settings, *, grade: str | None = None) -> None:
+        """Put settings into the widgets."""
+        self._tol_pair = tuple(s.tolerance_um)
+        for p in SETTINGS:
+            self.widgets[p.key].value = _widget_value(p, getattr(s, p.key))
+        if grade is not None:
+            self.grade.value = grade
+
+    def set_speed(self, speed: float) -> None:
+        self.widgets["speed"].value = _widget_value(SETTINGS_BY_KEY["speed"], speed)
+
+    def handles(self) -> list:
+        """Every input handle of this panel (for the guard's lists)."""
+        return list(self.widgets.values()) + [self.grade, self.new_set, self.sweep_apply]
+
+
+SETTINGS_BY_KEY = {p.key: p for p in SETTINGS}
+
+
+def _widget_value(p: Param, value):
+    if p.pair:
+        value = value[0]
+    if p.widget == "slider":
+        return p.to_track(value)
+    if p.widget == "int":
+        return int(value)
+    return value
+
+
+def _add_widget(gui, p: Param, value, options: tuple):
+    hint = p.hint or None
+    shown = _widget_value(p, value)
+    if p.widget == "slider":
+        lo, hi, step = p.track
+        return gui.add_slider(p.label, lo, hi, step, shown, hint=hint)
+    if p.widget in ("number", "int"):
+        return gui.add_number(p.label, shown, step=p.track[2], hint=hint)
+    if p.widget == "checkbox":
+        return gui.add_checkbox(p.label, bool(shown), hint=hint)
+    if p.widget == "dropdown":
+        return gui.add_dropdown(p.label, tuple(options), initial_value=shown, hint=hint)
+    raise ValueError(f"{p.key}: unknown widget kind {p.widget!r}")

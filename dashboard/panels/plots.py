@@ -1,0 +1,99 @@
+"""The plots: time history, phase portrait and spectrum of the point solve (one docked panel), the
+amplitude–frequency and bifurcation diagrams of the sweeps (a second one), each with a speed picker.
+
+viser 1.1.1 forwards no plotly click events to Python, so a speed is chosen in the picker under a diagram
+(typed, or one of the notable speeds of the sweep) and reported as ``on_goto_speed(speed, client)``.
+"""
+from __future__ import annotations
+
+from .. import figures as F
+
+_PLOT_CONFIG = {"displayModeBar": False}
+NO_CHOICE = "—"
+
+
+class PlotsPanel:
+    """Args:
+        gui: ``server.gui`` or ``client.gui``.
+        speed: the initial speed shown in the pickers.
+        on_goto_speed: ``on_goto_speed(speed, client)`` for a picker's choice (viser's callback threads).
+    """
+
+    def __init__(self, gui, *, speed: float, on_goto_speed):
+        self.on_goto_speed = on_goto_speed
+        point = gui.add_panel()
+        with point.add_tab("Time history"):
+            self.time = gui.add_plotly(F.empty("Time history"), aspect=0.62, config=_PLOT_CONFIG)
+        with point.add_tab("Phase portrait"):
+            self.phase = gui.add_plotly(F.empty("Phase portrait"), aspect=0.8, config=_PLOT_CONFIG)
+        with point.add_tab("Spectrum"):
+            self.spectrum = gui.add_plotly(F.empty("Spectrum"), aspect=0.62, config=_PLOT_CONFIG)
+        point.dock_right()
+        point.set_width(470)
+        sweeps = gui.add_panel()
+        with sweeps.add_tab("Amplitude–frequency"):
+            self.af = gui.add_plotly(F.empty("Amplitude–frequency"), aspect=0.62, config=_PLOT_CONFIG)
+            af_picker = self._speed_picker(gui, speed)
+        with sweeps.add_tab("Bifurcation"):
+            self.bif = gui.add_plotly(F.empty("Bifurcation diagram"), aspect=0.62, config=_PLOT_CONFIG)
+            bif_picker = self._speed_picker(gui, speed)
+        sweeps.dock_below(point)
+        self.pickers = (af_picker, bif_picker)  # (speed box, Go button, notable speeds) each
+
+    def _speed_picker(self, gui, speed: float) -> tuple:
+        num = gui.add_number("Speed from diagram Ω", round(speed, 3), step=0.001,
+                             hint="type a speed read off the diagram and press Go: it moves the speed slider")
+        go = gui.add_button("Go to this speed")
+        notable = gui.add_dropdown("Notable speeds", (NO_CHOICE,), initial_value=NO_CHOICE,
+                                   hint="largest amplitude and where the period changes, from the sweep")
+
+        @go.on_click
+        def _(event) -> None:
+            if event.client is not None:
+                self.on_goto_speed(num.value, event.client)
+
+        @notable.on_update
+        def _(event) -> None:
+            if event.client is None or notable.value == NO_CHOICE:
+                return
+            try:
+                speed = float(str(notable.value).split("Ω = ")[1].split()[0])
+            except (IndexError, ValueError):
+                return
+            self.on_goto_speed(speed, event.client)
+
+        return num, go, notable
+
+    def handles(self) -> list:
+        return [h for picker in self.pickers for h in picker]
+
+    # --- drawing (the session's thread) ---
+    def draw_point(self, resp, *, show_error: bool, show_contact: bool, flush) -> None:
+        self.time.figure = F.time_history(resp, show_error=show_error, show_contact=show_contact)
+        # The time history goes out alone first: the browser redraws every mounted plot of a message window in
+        # one go (hidden tabs included), so the others follow in the next window.
+        flush()
+        self.phase.figure = F.phase_portrait(resp)
+        self.spectrum.figure = F.spectrum(resp)
+
+    def draw_sweeps(self, runs, *, current_speed: float, refining: bool) -> None:
+        if not runs:
+            return
+        self.af.figure = F.amplitude_frequency(runs, current_speed=current_speed, refining=refining)
+        self.bif.figure = F.bifurcation(runs, current_speed=current_speed, refining=refining)
+
+    def show_notable(self, runs) -> None:
+        options = (NO_CHOICE,) + tuple(f"{label}: Ω = {s:.3f}" for label, s in F.notable_speeds(runs))
+        for _, _, notable in self.pickers:
+            notable.options = options
+
+    def follow_speed(self, speed: float) -> None:
+        """The pickers' speed boxes follow the speed slider."""
+        for num, _, _ in self.pickers:
+            num.value = round(speed, 3)
+
+    def figures(self) -> list[tuple[str, object]]:
+        """(title, figure) of every plot, for the HTML export."""
+        return [("Time history", self.time.figure), ("Phase portrait", self.phase.figure),
+                ("Spectrum", self.spectrum.figure), ("Amplitude–frequency", self.af.figure),
+                ("Bifurcation", self.bif.figure)]
