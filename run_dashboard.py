@@ -114,7 +114,7 @@ def main(argv: list[str] | None = None) -> int:
         key, generated = _presenter_key(args, _is_loopback(args.host))
         from dashboard.app import serve
         from dashboard.export import read_dashboard_comments
-        from presets.loader import DEFAULT_PRESET
+        from presets import DEFAULT_PRESET
 
         preset, extra, view = args.preset or DEFAULT_PRESET, {}, {}
         path = Path(preset)

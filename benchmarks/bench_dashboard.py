@@ -68,7 +68,7 @@ def cpu_percent(pids, seconds: float) -> float:
 
 def baseline_solve_ms(n: int = 10) -> float:
     from dashboard.jobs import PointRequest, point
-    from presets.loader import load_case
+    from solver.case_io import load_case
 
     case = load_case("cnh-28-43")
     point(PointRequest(case, 1.0))

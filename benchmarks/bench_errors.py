@@ -28,7 +28,7 @@ def main() -> int:
     ap.add_argument("--workers", type=int, default=None, help="default: all cores")
     args = ap.parse_args()
 
-    from presets.loader import load_case
+    from solver.case_io import load_case
     from solver.errors.generate import generate_errors
     from solver.errors.montecarlo import monte_carlo
     from solver.sweep import sweep

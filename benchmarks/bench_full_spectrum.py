@@ -27,7 +27,7 @@ def main() -> int:
     ap.add_argument("--points", type=int, default=20, help="speeds of the forward sweep over Ω = 0.5 … 2.0")
     args = ap.parse_args()
 
-    from presets.loader import load_case
+    from solver.case_io import load_case
     from solver.errors.generate import generate_errors
     from solver.sweep import sweep
 

@@ -31,7 +31,7 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=20)
     args = ap.parse_args(argv)
 
-    from presets.loader import load_case
+    from solver.case_io import load_case
     from solver.gears import stiffness as stiff_mod
     from solver.gears.stiffness import mesh_stiffness
 

@@ -43,7 +43,8 @@ def digest(*arrays) -> str:
 
 def sources():
     """(name, spec for the model loader, physical Case or None)."""
-    from presets.loader import load_case, preset_names
+    from presets import preset_names
+    from solver.case_io import load_case
 
     for name in preset_names():
         yield name, name, load_case(name)

@@ -14,7 +14,7 @@ class CaseLibrary:
     """The bundled presets plus files given on the command line (label → path), loaded once and kept."""
 
     def __init__(self, extra: dict[str, str] | None = None):
-        from presets.loader import preset_names
+        from presets import preset_names
 
         self._extra = dict(extra or {})
         self._names = list(self._extra) + [n for n in preset_names() if n not in self._extra]
@@ -26,7 +26,7 @@ class CaseLibrary:
 
     def load(self, name: str):
         """The Case of a preset name or file label (InputError if unknown or invalid)."""
-        from presets.loader import load_case
+        from solver.case_io import load_case
 
         with self._lock:
             if name in self._cache:

@@ -40,7 +40,7 @@ class Settings:
 
 
 def _case(name):
-    from presets.loader import load_case
+    from solver.case_io import load_case
 
     return load_case(name)
 

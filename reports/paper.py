@@ -210,7 +210,7 @@ def _commit() -> str:
 
 def build_report(out_dir, *, settings: compute.Settings | None = None, progress: bool = True) -> dict:
     """Compute everything, write out_dir/report.html and out_dir/report.json; returns {html, json, elapsed_s}."""
-    from solver.cli.common import write_atomic, write_json
+    from solver.fileio import json_safe, write_atomic, write_json
 
     settings = settings or compute.Settings()
     out = Path(out_dir)
@@ -232,22 +232,7 @@ def build_report(out_dir, *, settings: compute.Settings | None = None, progress:
     text = render_html(res, elapsed)
     if bar is not None:
         bar.close()
-    write_json(out / "report.json", _json_safe(res))
+    write_json(out / "report.json", json_safe(res, digits=8))  # 8 digits: far below every error bar, half the file
     write_atomic(out / "report.html", text)
     return {"html": str(out / "report.html"), "json": str(out / "report.json"), "elapsed_s": elapsed,
             "results": res}
-
-
-def _json_safe(obj):
-    """NaN/inf → None (strict JSON); floats to 8 significant digits."""
-    import math
-
-    if isinstance(obj, float):  # 8 significant digits: far below every error bar, halves the file
-        return float(f"{obj:.8g}") if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {str(k): _json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_json_safe(v) for v in obj]
-    if hasattr(obj, "item"):
-        return _json_safe(obj.item())
-    return obj

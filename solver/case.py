@@ -178,13 +178,6 @@ class Case:
         return head + tomli_w.dumps(self.to_dict())
 
     @classmethod
-    def from_toml(cls, text: str, *, source: str = "<toml>") -> "Case":
-        """Parse TOML text in the preset schema (the inverse of to_toml); errors name `source`."""
-        from presets.loader import case_from_toml_text
-
-        return case_from_toml_text(text, source=source)
-
-    @classmethod
     def from_dict(cls, d: dict) -> "Case":
         """Build from the TOML schema; every field validated, unknown fields are errors (InputError names them)."""
         if not isinstance(d, dict):

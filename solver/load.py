@@ -2,7 +2,7 @@
 
 A TOML file with a `[dimensionless]` table is a :class:`~solver.model.Model` directly (it accepts no other
 table). Anything else is a physical preset (gear data, torque, damping, tolerance), read by
-:func:`presets.loader.load_case` and turned into a Model by ``Case.to_model()``.
+:func:`solver.case_io.load_case` and turned into a Model by ``Case.to_model()``.
 """
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ def load_model(spec: str, *, torque_Nm: float | None = None, damping_ratio: floa
         damping_ratio: ζ override.
         errors: False drops the manufacturing-error harmonics.
     """
-    from presets.loader import file_exists, load_case  # physical presets (gear data): solver.gears builds them
+    from .case_io import file_exists, load_case  # physical presets (gear data): solver.gears builds them
 
     path = Path(spec)
     if path.suffix == ".toml" and file_exists(path):

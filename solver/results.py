@@ -12,6 +12,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from .fileio import json_safe, write_atomic, write_json
+
 # field kinds: f = float, i = int, s = str, oi = int or None, a = float array, ia = int array, ba = int8 array,
 # sa = str array, ra = NaN-padded ragged 2-D float array
 _RESPONSE_KINDS = dict(speed="f", tau="a", x="a", dx="a", z="a", error="a", contact="ba", contact_fraction="a",
@@ -21,19 +23,6 @@ _RESPONSE_KINDS = dict(speed="f", tau="a", x="a", dx="a", z="a", error="a", cont
 _SWEEP_KINDS = dict(speed="a", direction="s", max="a", min="a", rms="a", poincare="ra", poincare_dx="ra",
                     period="ia", contact_fraction="a", transient_periods="ia", status="sa", final_state="a",
                     steps_per_period="ia")
-
-
-def json_safe(obj):
-    """``obj`` with NaN and ±inf as None, numpy arrays and tuples as lists: what strict JSON can hold."""
-    if isinstance(obj, dict):
-        return {k: json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [json_safe(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return json_safe(obj.tolist())
-    if isinstance(obj, (float, np.floating)):
-        return float(obj) if math.isfinite(obj) else None
-    return obj
 
 
 def _encode(kind, value):
@@ -98,8 +87,6 @@ class _Serialisable:
         return cls(**{f.name: _decode(cls._KINDS[f.name], d[f.name]) for f in fields(cls)})
 
     def save_json(self, path) -> None:
-        from .cli.common import write_json
-
         write_json(path, self.to_dict())
 
     @classmethod
@@ -109,9 +96,7 @@ class _Serialisable:
 
     def save_npz(self, path) -> None:
         """NumPy archive (exact floats, NaN kept). Written atomically."""
-        import os
-        import tempfile
-        from pathlib import Path
+        import io
 
         arrays = {}
         for f in fields(self):
@@ -120,15 +105,9 @@ class _Serialisable:
                 arrays[f.name] = np.array(-1 if value is None else value)
             else:
                 arrays[f.name] = np.asarray(value)
-        path = Path(path)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".npz")
-        os.close(fd)
-        try:
-            np.savez(tmp, **arrays)
-            os.replace(tmp, path)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
+        buf = io.BytesIO()
+        np.savez(buf, **arrays)
+        write_atomic(path, buf.getvalue())
 
     @classmethod
     def load_npz(cls, path):

@@ -52,7 +52,7 @@ def run_case(case: dict) -> dict:
                 import run_dashboard
                 res["rc"] = run_dashboard.main(case["argv"])
             elif case["kind"] == "load_case":
-                from presets.loader import load_case
+                from solver.case_io import load_case
                 c = load_case(case["path"])
                 if case.get("model"):
                     c.to_model()

@@ -258,7 +258,7 @@ def test_sliders_update_plots_status_and_preset(server, browser, tmp_path_factor
     with page.expect_download() as dl:
         page.get_by_role("button", name="Setting (TOML)").click()
     path = Path(dl.value.path())
-    from presets.loader import load_case
+    from solver.case_io import load_case
 
     exported = load_case(path.rename(path.with_suffix(".toml")))
     assert exported.torque_Nm == 300.0 and exported.name == "cnh-28-43"

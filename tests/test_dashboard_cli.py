@@ -55,7 +55,7 @@ def test_exported_setting_file_starts_the_dashboard_where_it_was(tmp_path):
 
     from dashboard.controls import case_from_settings, settings_from_case
     from dashboard.export import setting_toml
-    from presets.loader import load_case
+    from solver.case_io import load_case
 
     base = load_case("cnh-28-43")
     s = settings_from_case(base, "cnh-28-43", 1.234).replace(seed=77, sweep_points=40)
@@ -86,7 +86,7 @@ def test_exported_setting_reproduces_the_dashboard_solve_through_the_solver_cli(
     from dashboard.controls import case_from_settings, settings_from_case
     from dashboard.export import read_dashboard_comments, setting_toml
     from dashboard.jobs import PointRequest, point
-    from presets.loader import load_case
+    from solver.case_io import load_case
 
     base = load_case("cnh-28-43")
     s = settings_from_case(base, "cnh-28-43", 1.3).replace(seed=5, torque_Nm=420.0)

@@ -15,7 +15,7 @@ from solver.validation import InputError
 
 @pytest.fixture(scope="module")
 def base():
-    from presets.loader import load_case
+    from solver.case_io import load_case
 
     return load_case("cnh-28-43")
 
@@ -39,7 +39,7 @@ def test_gui_changes_map_to_case_fields(base):
 
 
 def test_preset_without_tolerance_gets_grade_5_when_errors_switched_on():
-    from presets.loader import load_case
+    from solver.case_io import load_case
 
     kb = load_case("kahraman-blankenship-50-50")
     s = settings_from_case(kb, "kb", 1.0)
@@ -75,7 +75,7 @@ def test_as_int():
 
 
 def test_setting_toml_reopens_exactly(base, tmp_path):
-    from presets.loader import load_case
+    from solver.case_io import load_case
     from solver.load import load_model
 
     s = settings_from_case(base, "cnh-28-43", 1.234).replace(seed=987654321, sweep_points=77,

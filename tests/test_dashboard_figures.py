@@ -11,7 +11,7 @@ from dashboard.jobs import PointRequest, SweepRequest, point, sweep
 
 @pytest.fixture(scope="module")
 def case():
-    from presets.loader import load_case
+    from solver.case_io import load_case
 
     return load_case("cnh-28-43-low-torque")
 

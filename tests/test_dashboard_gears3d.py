@@ -10,7 +10,7 @@ from solver.gears.outline import gear_outline
 
 def _table1_pair():
     try:
-        from presets.loader import load_case
+        from solver.case_io import load_case
 
         return load_case("cnh-28-43").pair
     except Exception:  # presets not landed yet: Table 1's drawing data (reading notes: a = 111.0 mm)
@@ -171,7 +171,7 @@ class _FakeScene:
 def test_scene_flashes_contact_loss_and_backside_impacts(setup):
     from dashboard.jobs import PointRequest, point
     from dashboard.scene3d import STATE_RGB, STATE_TEXT, GearScene
-    from presets.loader import load_case
+    from solver.case_io import load_case
 
     pair, *_ = setup
     case = load_case("cnh-28-43-low-torque")

@@ -42,7 +42,7 @@ def test_grade_overrides_the_involute_tolerance(tmp_path, capsys):
 
 
 def test_preset_without_tolerance_needs_one_on_the_command_line(tmp_path, capsys):
-    from presets.loader import load_case
+    from solver.case_io import load_case
 
     preset = tmp_path / "no-tolerance.toml"  # Table 1 without its tolerances (relief kept)
     preset.write_text(load_case("cnh-28-43").replace(tolerance=None).to_toml())

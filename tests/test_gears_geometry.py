@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from presets.loader import load_case
+from solver.case_io import load_case
 from solver.gears.geometry import Gear, GearPair, inv
 from solver.gears.outline import gear_outline, root_half_angle, tooth_half_profile
 from solver.gears.relief import Relief

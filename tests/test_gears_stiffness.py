@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from presets.loader import load_case
+from solver.case_io import load_case
 from solver.gears.compliance import pair_compliance, torsion_compliance
 from solver.gears.geometry import Gear, GearPair
 from solver.gears.ltca import corner_gap, mesh_table, solve

@@ -7,8 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from presets.loader import DEFAULT_PRESET, case_from_toml_text, load_case, preset_names
+from presets import DEFAULT_PRESET, preset_names
 from solver.case import Case
+from solver.case_io import case_from_toml_text, load_case
 from solver.load import load_model
 from solver.validation import InputError
 

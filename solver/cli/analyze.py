@@ -38,7 +38,7 @@ def run(args) -> int:
     from ..load import load_model
     from ..sweep import sweep
     from ..validation import InputError, in_range, integer
-    from .common import write_json
+    from ..fileio import write_json
 
     lo = in_range("--from", args.speed_from, lo=0.0, lo_open=True)
     hi = in_range("--to", args.speed_to, lo=0.0, lo_open=True)

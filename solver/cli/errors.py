@@ -108,11 +108,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
-    from presets.loader import load_case
-
+    from ..case_io import load_case
     from ..errors.generate import generate_errors
     from ..validation import InputError, integer
-    from .common import write_json
+    from ..fileio import write_json
 
     case = load_case(args.preset)
     seed = args.seed if args.seed is not None else getattr(case, "seed", 0)

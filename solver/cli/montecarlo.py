@@ -50,12 +50,11 @@ def reference(base, speeds, directions) -> dict:
 
 
 def run(args) -> int:
-    from presets.loader import load_case
-
+    from ..case_io import load_case
     from ..errors.generate import generate_errors
     from ..errors.montecarlo import monte_carlo
     from ..validation import InputError, in_range, integer
-    from .common import write_json
+    from ..fileio import write_json
 
     n = integer("--realizations", args.realizations, lo=1, hi=1_000_000)
     lo = in_range("--from", args.speed_from, lo=0.0, lo_open=True)

@@ -12,9 +12,10 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    from presets.loader import DEFAULT_PRESET, load_case, preset_names, preset_path
+    from presets import DEFAULT_PRESET, preset_names, preset_path
 
     from ..case import physical_summary
+    from ..case_io import load_case
 
     for name in preset_names():
         case = load_case(name)

@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 from ._model_args import add_model_arguments, check_output_paths, csv_text, model_from_args
-from .common import write_atomic, write_json
+from ..fileio import write_atomic, write_json
 
 NAME = "simulate"
 HELP = "steady response at one speed: time history, Poincaré samples, max/min/rms, period, spectrum"

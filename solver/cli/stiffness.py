@@ -28,10 +28,11 @@ def add_arguments(p):
 def run(args) -> int:
     import dataclasses
 
-    from presets.loader import DEFAULT_PRESET, load_case
+    from presets import DEFAULT_PRESET
 
+    from ..case_io import load_case
     from ..validation import InputError
-    from .common import write_atomic, write_json
+    from ..fileio import write_atomic, write_json
 
     if args.paper_table:
         from ..gears.paper_table import paper_table_markdown

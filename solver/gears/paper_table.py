@@ -43,7 +43,7 @@ def paper_derived(pair, torque_Nm: float, fig: dict) -> dict:
 
 
 def compute_rows(options: StiffnessOptions | None = None) -> list[dict]:
-    from presets.loader import load_case
+    from ..case_io import load_case
 
     rows = []
     for label, preset, torque, positions, fig in PAPER:
@@ -90,7 +90,7 @@ def paper_table_markdown() -> str:
     # sensitivity of the first case to each named option
     out += ["## What each modelling option does (Table 1 without modification, 470 N m)", "",
             "| option | k_mean (N/m) | k_pp (N/m) | STE_pp (µm) |", "|---|---|---|---|"]
-    from presets.loader import load_case
+    from ..case_io import load_case
 
     case = load_case("cnh-28-43-unmodified")
     base = case.stiffness_options

@@ -1,30 +1,20 @@
-"""Find, read and validate preset TOML files: `load_case(name_or_path) -> Case`, `preset_names() -> list[str]`.
+"""Read and validate physical cases from TOML: `load_case(name_or_path) -> Case`, `case_from_toml_text(text)`.
 
 Every error is an InputError naming the file, the field and the value (the schema is `solver.case.Case.from_dict`,
-documented in presets/README.md). Unknown fields and malformed TOML are errors.
+documented in presets/README.md). Unknown fields and malformed TOML are errors. A name without a path is looked up
+among the bundled presets (`presets.preset_path`).
 """
 from __future__ import annotations
 
 import tomllib
 from pathlib import Path
 
-from solver.case import Case
-from solver.validation import InputError
+from presets import preset_names, preset_path
 
-PRESET_DIR = Path(__file__).resolve().parent
-DEFAULT_PRESET = "cnh-28-43"
+from .case import Case
+from .validation import InputError
 
-
-def preset_names() -> list[str]:
-    """Names of the bundled presets, the default first."""
-    names = sorted(p.stem for p in PRESET_DIR.glob("*.toml"))
-    if DEFAULT_PRESET in names:
-        names.remove(DEFAULT_PRESET)
-        names.insert(0, DEFAULT_PRESET)
-    return names
-
-
-def preset_path(name_or_path: str | Path) -> Path:
+def case_file(name_or_path: str | Path) -> Path:
     """The file of a preset name, or the given path (which must exist)."""
     spec = str(name_or_path)
     shown = spec if len(spec) <= 80 else spec[:77] + "..."
@@ -33,8 +23,8 @@ def preset_path(name_or_path: str | Path) -> Path:
         if not file_exists(path):
             raise InputError("PRESET", f"file not found: {shown}")
         return path
-    candidate = PRESET_DIR / f"{spec}.toml"
-    if not file_exists(candidate):
+    candidate = preset_path(spec)
+    if candidate is None:
         raise InputError("PRESET", f"unknown preset {shown!r} (known: {', '.join(preset_names())})")
     return candidate
 
@@ -64,7 +54,7 @@ def case_from_toml_text(text: str, *, source: str = "<string>") -> Case:
 
 def load_case(name_or_path: str | Path) -> Case:
     """The validated Case of a preset name (`python -m solver presets`) or a TOML file path."""
-    path = preset_path(name_or_path)
+    path = case_file(name_or_path)
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as err:
