@@ -104,7 +104,7 @@ def response_warnings(resp) -> list[str]:
     status = str(resp.status)
     if status != "periodic" and not status.startswith("periodic"):
         out.append(f"{status.replace('_', ' ')} at Ω = {float(resp.speed):.4g}: {resp.message}")
-    if not (np.all(np.isfinite(resp.x))):
+    if status != "diverged" and not np.all(np.isfinite(resp.x)):  # a diverged status already says so
         out.append(f"diverged at Ω = {float(resp.speed):.4g} (non-finite response)")
     return out
 

@@ -2,7 +2,9 @@
 
 From the initial state (default: static equilibrium z = 1/2 + F, z' = 0 at τ = 0) the transient runs until the
 Poincaré section at τ = 2πn/Ω converges to a periodic orbit (see solver.runner.transient), or the cap; then a
-steady record of a whole number of periods is integrated and measured.
+steady record of a whole number of periods is integrated and measured. A response that grows without bound is a
+result, not an error: status "diverged", max/min/rms NaN, and the message says where |x̄| passed the bound (the
+same status a sweep gives such a speed).
 """
 from __future__ import annotations
 
@@ -47,6 +49,26 @@ def status_text(code: int, period: int, periods: int, cap: int, max_period: int,
                             f"periods (chaotic, quasi-periodic or a very slow transient)")
 
 
+def growth_text(speed: float, px: np.ndarray, x: np.ndarray, tau: np.ndarray) -> str:
+    """Where a diverged response passed the bound and the largest finite |x̄| sampled (Poincaré samples of the
+    transient `px`, then the record `x` at times `tau`)."""
+    beyond = ~(np.abs(px) < DIVERGENCE_BOUND)  # NaN counts as beyond
+    if beyond.any():
+        k = int(np.argmax(beyond))
+        where = f"|x̄| passed {DIVERGENCE_BOUND:g} backlashes within the first {k + 1} mesh periods of the transient"
+    else:
+        k = int(np.argmax(~(np.abs(x) < DIVERGENCE_BOUND)))
+        where = f"|x̄| passed {DIVERGENCE_BOUND:g} backlashes in the steady record at τ = {tau[k]:.6g}"
+    tau_px = 2 * math.pi * np.arange(1, px.size + 1) / speed
+    samples, times = np.concatenate([px, x]), np.concatenate([tau_px, tau])
+    finite = np.isfinite(samples)
+    if finite.any():
+        i = int(np.argmax(np.where(finite, np.abs(samples), -1.0)))
+        where += f"; largest finite |x̄| sampled {abs(samples[i]):.3g} at τ = {times[i]:.6g}"
+    return (f"the response grows without bound at speed {speed:g}: {where} (an instability: raise damping_ratio "
+            "or lower the stiffness variation)")
+
+
 def simulate(model: Model, speed: float, *, initial_state=None, options: SolverOptions | None = None) -> Response:
     """The steady response at Ω = speed.
 
@@ -56,7 +78,7 @@ def simulate(model: Model, speed: float, *, initial_state=None, options: SolverO
         initial_state: (z, z') at τ = 0; default the static equilibrium (1/2 + F, 0).
         options: SolverOptions; the defaults choose the step and the transient length from the model.
     Returns:
-        Response (see solver.results.Response).
+        Response (see solver.results.Response); status "diverged" when the response grows without bound.
     """
     if not isinstance(model, Model):
         raise InputError("model", f"must be a solver.model.Model, got {type(model).__name__}")
@@ -77,22 +99,28 @@ def simulate(model: Model, speed: float, *, initial_state=None, options: SolverO
     rpx, rpv = np.empty(nrec + 1), np.empty(nrec + 1)
     stats, dur = np.zeros(3), np.zeros(3)
     zf, vf = record(z, v, nrec, A, B, E, par, ipar, ka, kp, ea, ep, True, hz, hv, hc, rpx, rpv, stats, dur, np.zeros(4))
-    if not (abs(zf) < DIVERGENCE_BOUND and abs(vf) < DIVERGENCE_BOUND and np.all(np.abs(stats) < DIVERGENCE_BOUND)):
-        raise InputError("model", f"the response grows without bound at speed {speed} (an instability: raise "
-                         "damping_ratio or lower the stiffness variation)")
-    if p:
+    diverged = not (abs(zf) < DIVERGENCE_BOUND and abs(vf) < DIVERGENCE_BOUND
+                    and np.all(np.abs(stats) < DIVERGENCE_BOUND))  # NaN fails the comparisons too
+    if diverged:
+        p = 0
+    elif p:
         sx = max(float(np.abs(rpx).max()), 1e-12)
         sv = max(float(np.abs(rpv).max()), 1e-3 * sx * speed)
         p = int(minimal_period(rpx, rpv, nrec + 1, ne, options.max_period, PERIOD_TOL, sx, sv)) or p
-    status, message = status_text(code, p, int(nt), cap, options.max_period, ne)
     h = float(par[3])
     start = nt * n  # the record starts nt mesh periods after τ = 0 (steps counted from there)
     tau = (start + np.arange(nrec * n)) * h
     idx = np.arange(nrec * n) % (n * ne)
     err, derr = E[idx, 0], E[idx, 1]
     x = hz + err
-    freq, amp = amplitude_spectrum(x, n)
+    with np.errstate(invalid="ignore", over="ignore"):  # a diverged record holds inf/NaN: its spectrum is NaN
+        freq, amp = amplitude_spectrum(x, n)
     total = dur.sum()
+    if diverged:
+        status, message = "diverged", growth_text(float(speed), px[:int(nt)], x, tau)
+        stats[:] = math.nan
+    else:
+        status, message = status_text(code, p, int(nt), cap, options.max_period, ne)
     return Response(
         speed=float(speed), tau=tau, x=x, dx=hv + derr, z=hz.copy(), error=err.copy(), contact=hc,
         contact_fraction=np.array([dur[2], dur[1], dur[0]]) / total,

@@ -49,6 +49,21 @@ def test_simulate_json_and_csv(tmp_path):
     assert csv.read_text().splitlines()[0] == "tau,x,dx,z,error,contact"
 
 
+def test_simulate_of_a_diverging_response_writes_its_status(tmp_path):
+    """A response that grows without bound is a result (status "diverged" in the JSON, exit 0) with one line on
+    stderr, not an input error (exit 2)."""
+    out = tmp_path / "d.json"
+    model = toml(tmp_path, "damping_ratio = 0.005\nload = 0.05\nstiffness = [[0.5, 0.0]]\n")
+    r = run("simulate", model, "--speed", 1.8, "--json", out)
+    assert r.returncode == 0, r.stderr
+    d = json.loads(out.read_text())
+    assert d["status"] == "diverged" and d["max"] is None and d["period"] is None
+    assert "grows without bound at speed 1.8" in d["message"]
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("warning: the response grows without bound at speed 1.8")
+    assert r.stdout == ""
+
+
 def test_sweep_json_and_overrides(tmp_path):
     out, csv = tmp_path / "w.json", tmp_path / "w.csv"
     r = run("sweep", CASE, "--from", 0.5, "--to", 2.0, "--points", 12, "--direction", "backward",

@@ -106,6 +106,30 @@ def test_chaotic_response_is_reported_not_periodic():
     assert res.contact_fraction[1] > 0.0
 
 
+def test_an_unbounded_response_is_a_diverged_result_not_an_error():
+    """The same instability through simulate(): status "diverged" like the sweep's (it used to raise InputError),
+    max/min/rms NaN (null in JSON), and the message names the speed and where |x̄| passed the bound."""
+    import json
+    import math
+
+    from solver.model import Model
+    from solver.runner import DIVERGENCE_BOUND
+    from solver.simulate import simulate
+    from solver.sweep import sweep
+
+    m = Model(damping_ratio=0.005, load=0.05, stiffness=[[0.5, 0.0]])
+    res = simulate(m, 1.8)
+    assert res.status == "diverged" and res.period is None
+    assert math.isnan(res.max) and math.isnan(res.min) and math.isnan(res.rms)
+    assert "grows without bound at speed 1.8" in res.message and "mesh periods of the transient" in res.message
+    assert "largest finite |x̄| sampled" in res.message
+    assert not (abs(res.final_state) < DIVERGENCE_BOUND).all()
+    d = json.loads(json.dumps(res.to_dict(), allow_nan=False))
+    assert d["status"] == "diverged" and d["max"] is None
+    assert sweep(m, [1.8]).status[0] == "diverged"  # one contract for the same event
+    assert simulate(m, 2.2).status != "diverged"  # the last speeds of the sweep test below stay bounded
+
+
 def test_an_unbounded_speed_is_marked_and_the_sweep_goes_on():
     """Principal parametric resonance (Ω ≈ 2) with κ_1 = 0.5 and ζ = 0.005 grows without bound through
     double-sided impacts; the sweep marks those speeds "diverged" (NaN amplitudes) and carries on from static

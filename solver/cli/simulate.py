@@ -1,8 +1,10 @@
 """`python -m solver simulate MODEL --speed 1.2 [--json OUT] [--csv OUT]`: the steady response at one speed."""
 from __future__ import annotations
 
-from ._model_args import add_model_arguments, check_output_paths, csv_text, model_from_args
+import sys
+
 from ..fileio import write_atomic, write_json
+from ._model_args import add_model_arguments, check_output_paths, csv_text, model_from_args
 
 NAME = "simulate"
 HELP = "steady response at one speed: time history, Poincaré samples, max/min/rms, period, spectrum"
@@ -10,7 +12,8 @@ DESCRIPTION = (HELP + ". JSON keys: speed, tau, x (x̄ = x/2b), dx (x̄'), z (x�
                "0 free, -1 backside), contact_fraction, poincare (x̄ at τ = 2πn/Ω), poincare_dx, max, min, rms, "
                "peak_to_peak, period (mesh periods, null = not periodic), spectrum_frequency (× mesh frequency), "
                "spectrum_amplitude, transient_periods, status, message, final_state, model. CSV: one row per time "
-               "sample (tau, x, dx, z, error, contact).")
+               "sample (tau, x, dx, z, error, contact). A response that grows without bound is written with status "
+               "'diverged' (max, min, rms null) and a one-line warning on stderr; the exit code is still 0.")
 
 
 def add_arguments(p) -> None:
@@ -31,6 +34,9 @@ def run(args) -> int:
         rows = zip(res.tau.tolist(), res.x.tolist(), res.dx.tolist(), res.z.tolist(), res.error.tolist(),
                    res.contact.astype(int).tolist())
         write_atomic(args.csv, csv_text(["tau", "x", "dx", "z", "error", "contact"], rows))
+    if res.status == "diverged":  # a result, not an input error: the files hold it, exit code 0 (docs/solver.md)
+        print(f"warning: {res.message}", file=sys.stderr)
+        return 0
     period = res.period if res.period else "none"
     print(f"speed {res.speed:g}: {res.status}, period {period}, max {res.max:.6g}, min {res.min:.6g}, "
           f"rms {res.rms:.6g}, contact [drive free backside] = {res.contact_fraction.round(4).tolist()}")

@@ -5,8 +5,8 @@ import sys
 
 import numpy as np
 
-from ._model_args import add_model_arguments, check_output_paths, csv_text, model_from_args
 from ..fileio import write_atomic, write_json
+from ._model_args import add_model_arguments, check_output_paths, csv_text, model_from_args
 
 NAME = "sweep"
 HELP = "speed sweep with continuation (forward or backward): max/min/rms, Poincaré points, period per speed"
