@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import io
 import json
-import math
 import re
 
 import numpy as np
+
+from solver.fileio import json_default
 
 from . import figures as F
 
@@ -93,11 +94,7 @@ def data_json(setting_text: str, point_result, runs) -> str:
 
 
 def _jsonable(obj):
-    if isinstance(obj, np.ndarray):
-        return [None if isinstance(v, float) and not math.isfinite(v) else v for v in obj.tolist()]
-    if isinstance(obj, np.generic):
-        return obj.item()
-    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+    return json_default(obj)
 
 
 class ExportMixin:

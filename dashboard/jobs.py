@@ -13,14 +13,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from solver.cancel import Cancelled
 from solver.model import Model, PhysicalScale
 
 _MODEL_CACHE: collections.OrderedDict = collections.OrderedDict()
 _MODEL_CACHE_SIZE = 16
-
-
-class Cancelled(Exception):
-    """The sweep was superseded (same name as solver.sweep.Cancelled, which the worker recognises)."""
 
 
 @dataclass(frozen=True)
@@ -126,7 +123,6 @@ def _levels(req: SweepRequest) -> list[int]:
 
 def sweep(req: SweepRequest, ctx) -> SweepBundle:
     """Coarse grid first (published as a partial result), then the requested grid; cancellable throughout."""
-    from solver.sweep import Cancelled as SolverCancelled
     from solver.sweep import sweep as run_sweep
 
     t0 = time.perf_counter()
@@ -152,11 +148,8 @@ def sweep(req: SweepRequest, ctx) -> SweepBundle:
                     if ctx is not None:
                         ctx.progress(base + k, total)
 
-                try:
-                    res = run_sweep(m, speeds, d, progress=progress,
-                                    should_stop=(ctx.should_stop if ctx is not None else None))
-                except SolverCancelled:
-                    raise Cancelled() from None
+                res = run_sweep(m, speeds, d, progress=progress,  # raises Cancelled when superseded
+                                should_stop=(ctx.should_stop if ctx is not None else None))
                 done += n
                 runs.append((f"{d}{label}", res, is_ref))  # e.g. "backward, no errors"
                 bad = int(np.sum(np.asarray(res.period) == 0))

@@ -107,6 +107,7 @@ def _child_main(conn, warmup: str | None) -> None:  # pragma: no cover - runs in
             err = f"{type(exc).__name__}: {exc}"
     send(("ready", time.perf_counter() - t0, err))
 
+    from solver.cancel import Cancelled
     from solver.validation import InputError
 
     while True:
@@ -122,10 +123,10 @@ def _child_main(conn, warmup: str | None) -> None:  # pragma: no cover - runs in
         except InputError as exc:
             send(("error", gen, "input", str(exc)))
             continue
+        except Cancelled:  # the job saw should_stop() True: superseded, not a failure
+            send(("cancelled", gen))
+            continue
         except Exception as exc:
-            if type(exc).__name__ == "Cancelled":  # solver.sweep.Cancelled (raised when should_stop() is True)
-                send(("cancelled", gen))
-                continue
             tb = traceback.format_exc(limit=-3)
             send(("error", gen, "crash", f"{type(exc).__name__}: {exc}\n{tb}"))
             continue

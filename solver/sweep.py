@@ -12,15 +12,12 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
+from .cancel import Cancelled
 from .model import Model
 from .options import DEFAULT_OPTIONS, SolverOptions, pack, steps_per_period, transient_cap
 from .results import SweepResult
 from .simulate import PERIOD_TOL, check_speed, initial
 from .validation import InputError
-
-
-class Cancelled(Exception):
-    """Raised by sweep() when should_stop() returned True (the partial result is dropped)."""
 
 
 def speed_grid(start: float, stop: float, points: int) -> np.ndarray:

@@ -8,7 +8,8 @@ from solver.model import Model
 from solver.options import SolverOptions
 from solver.results import Response, SweepResult
 from solver.simulate import simulate
-from solver.sweep import Cancelled, sweep, sweep_many
+from solver.cancel import Cancelled
+from solver.sweep import sweep, sweep_many
 
 MODEL = Model(damping_ratio=0.02, load=0.125, stiffness=((0.15, 0.0), (0.05, 0.5), (0.02, 1.0)),
               error=((0.0688, 0.935), (0.0187, 1.99)))

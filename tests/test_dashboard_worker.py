@@ -11,13 +11,10 @@ import time
 import pytest
 
 from dashboard.worker import Event, ResultCache, SolverWorker
+from solver.cancel import Cancelled
 from solver.validation import InputError
 
 HERE = __name__  # the child imports this module by name (spawn passes sys.path on)
-
-
-class Cancelled(Exception):
-    """Named like solver.sweep.Cancelled: the worker recognises the name."""
 
 
 def echo_after(request, ctx):

@@ -10,10 +10,11 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-import tempfile
 import threading
 import time
 from pathlib import Path
+
+from solver.fileio import write_atomic
 
 STATE_VERSION = 1
 
@@ -62,19 +63,7 @@ class StateStore:
     def write(self, state: dict) -> None:
         """Write now: a reader (or a crash) sees the old file or the new one, never half of one."""
         text = json.dumps({"version": STATE_VERSION, "saved_unix_s": time.time(), "state": state}, indent=1)
-        fd, tmp = tempfile.mkstemp(prefix=self.path.name + ".", suffix=".tmp", dir=self.path.parent)
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as f:
-                f.write(text)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, self.path)
-        except BaseException:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
-            raise
+        write_atomic(self.path, text)
         self.writes += 1
 
     def close(self) -> None:
