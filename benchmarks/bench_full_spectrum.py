@@ -28,7 +28,7 @@ def main() -> int:
     args = ap.parse_args()
 
     from solver.case_io import load_case
-    from solver.errors.generate import generate_errors
+    from solver.manufacturing.generate import generate_errors
     from solver.sweep import sweep
 
     case = load_case(args.preset)

@@ -54,8 +54,8 @@ def sources():
 
 def items():
     from solver.integrator import period_map
-    from solver.errors.generate import generate_errors
-    from solver.load import load_model
+    from solver.manufacturing.generate import generate_errors
+    from solver.model_source import load_model
     from solver.simulate import simulate
     from solver.sweep import sweep
 

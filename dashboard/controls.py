@@ -111,7 +111,7 @@ def case_from_settings(base, settings: Settings, *, base_settings: Settings | No
         changes["damping_ratio"] = settings.damping_ratio
     if settings.errors_enabled != base.errors_enabled:
         changes["errors_enabled"] = settings.errors_enabled
-    from solver.errors.tolerance import GearTolerance
+    from solver.manufacturing.tolerance import GearTolerance
 
     tol_changed = tuple(settings.tolerance_um) != base_tolerance_um(base)
     if settings.seed != base.seed:
@@ -134,7 +134,7 @@ def case_from_settings(base, settings: Settings, *, base_settings: Settings | No
 
 def iso_tolerance_um(pair, grade: int, edition: int = ISO_EDITION) -> tuple[float, float]:
     """ISO 1328-1 total profile tolerance F_α (µm) of the pinion and the gear for a grade."""
-    from solver.errors.iso1328 import involute_tolerance_m
+    from solver.manufacturing.iso1328 import involute_tolerance_m
 
     out = []
     for g in (pair.pinion, pair.gear):

@@ -81,7 +81,7 @@ PAPER_TABLES = {CNH: ((6.88e-2, 0.935), (1.87e-2, 1.99), (1.75e-2, 2.52), (1.60e
 
 
 def errors_section(s: Settings) -> dict:
-    from solver.errors.generate import generate_errors
+    from solver.manufacturing.generate import generate_errors
 
     case = _case(CNH)
     seed = int(case.seed or 0)
@@ -160,7 +160,7 @@ def fig7_section(s: Settings, progress) -> dict:
 def _generated(case):
     """The ErrorSet of the case's own seed, or None when the generator is not available."""
     try:
-        from solver.errors.generate import generate_errors
+        from solver.manufacturing.generate import generate_errors
 
         return generate_errors(case.pair, case.tolerance, int(case.seed or 0))
     except ImportError:
@@ -176,7 +176,7 @@ def fig8_section(s: Settings, progress) -> dict:
            "iterations": s.lyapunov_periods}
     variants = [("with_errors", model), ("without_errors", model.without_errors())]
     try:  # spurdyn's own generated errors (the preset's seed), beside the paper's Table 4 realisation
-        from solver.errors.generate import generate_errors
+        from solver.manufacturing.generate import generate_errors
 
         es = generate_errors(case.pair, case.tolerance, int(case.seed or 0))
         variants.append(("generated_errors", model.replace(error=es.harmonics, error_period_mesh_cycles=1)))
@@ -333,8 +333,8 @@ def _floor_db(freq, amp) -> float:
 
 
 def montecarlo_section(s: Settings, progress) -> dict:
-    from solver.errors.generate import generate_errors
-    from solver.errors.montecarlo import monte_carlo
+    from solver.manufacturing.generate import generate_errors
+    from solver.manufacturing.montecarlo import monte_carlo
 
     case = _case(CNH)
     model = case.to_model()

@@ -178,14 +178,14 @@ def render_html(res: dict, elapsed_s: float) -> str:
             f"reproduced</title><style>{CSS}</style><script>{plotly.offline.get_plotlyjs()}</script></head><body>"
             f"<h1>Bonori &amp; Pellicano (2007), reproduced by spurdyn</h1><p>{meta}</p><p>Every number below is "
             f"computed by this run with spurdyn's own mesh stiffness (solver.gears) and error generator "
-            f"(solver.errors) unless it says “paper”. Regimes after Kahraman &amp; Singh; chaos = largest Lyapunov "
+            f"(solver.manufacturing) unless it says “paper”. Regimes after Kahraman &amp; Singh; chaos = largest Lyapunov "
             f"exponent of the mesh-period map > 0 (docs/analysis.md).</p><ul>{toc}</ul>{_summary(res)}"
             f"{''.join(parts)}"
             f"</body></html>")
 
 
 def _summary(res: dict) -> str:
-    """The issue's headline measurement up front: chaotic share at 100 N m with and without errors."""
+    """The headline measurement up front (the question the report exists to answer): chaotic share at 100 N m with and without errors."""
     f8 = res.get("fig8", {})
     if "skipped" in f8:
         return ""

@@ -11,7 +11,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from functools import lru_cache
 
-from .errors.tolerance import GearTolerance
+from .manufacturing.tolerance import GearTolerance
 from .gears.geometry import Gear, GearPair
 from .gears.relief import Relief
 from .gears.stiffness import MeshStiffness, StiffnessOptions, mesh_stiffness
@@ -39,7 +39,7 @@ class Case:
     torque_Nm: float  # pinion torque T_g1
     damping_ratio: float  # ζ
     errors_enabled: bool = True
-    error_source: str = "table"  # "table": error_table; "generated": solver.errors.generate from tolerance + seed
+    error_source: str = "table"  # "table": error_table; "generated": solver.manufacturing.generate from tolerance + seed
     error_table: tuple[tuple[float, float], ...] = ()  # (E_j/2b, γ_j rad), mesh harmonics (Tables 3, 4)
     tolerance: tuple[GearTolerance, GearTolerance] | None = None  # (pinion, gear) K-chart allowances
     seed: int = 0  # of the generated errors
@@ -254,9 +254,9 @@ def _table(d: dict, key: str, *, prefix: str = "") -> dict:
 @lru_cache(maxsize=32)
 def _generated(pair: GearPair, tolerance, seed: int, n_harmonics: int):
     try:
-        from .errors.generate import ErrorOptions, generate_errors
+        from .manufacturing.generate import ErrorOptions, generate_errors
     except ImportError as err:  # the generator is another module of the project; say so clearly if it is missing
-        raise InputError("errors.source", f"\"generated\" needs solver.errors.generate, which is not available "
+        raise InputError("errors.source", f"\"generated\" needs solver.manufacturing.generate, which is not available "
                          f"({err}); use \"table\"") from None
     es = generate_errors(pair, tolerance, seed, options=ErrorOptions(harmonics=n_harmonics))
     return es.model_error()

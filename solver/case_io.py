@@ -45,7 +45,7 @@ def case_from_toml_text(text: str, *, source: str = "<string>") -> Case:
         raise InputError("PRESET", f"is not valid TOML ({source}): {err}") from None
     if "dimensionless" in data:
         raise InputError("dimensionless", f"table found in {source}: that is a dimensionless model, not a physical "
-                         "preset (load it with solver.load.load_model)")
+                         "preset (load it with solver.model_source.load_model)")
     try:
         return Case.from_dict(data)
     except InputError as err:

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from core_oracle import Oracle, oracle_sweep, steady
-from solver.load import load_model
+from solver.model_source import load_model
 from solver.model import Model
 from solver.simulate import simulate
 from solver.sweep import sweep

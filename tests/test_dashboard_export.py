@@ -76,7 +76,7 @@ def test_as_int():
 
 def test_setting_toml_reopens_exactly(base, tmp_path):
     from solver.case_io import load_case
-    from solver.load import load_model
+    from solver.model_source import load_model
 
     s = settings_from_case(base, "cnh-28-43", 1.234).replace(seed=987654321, sweep_points=77,
                                                               sweep_direction="backward", torque_Nm=321.0)

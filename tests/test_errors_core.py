@@ -1,15 +1,15 @@
-"""K-chart, random profiles, composite error and its DFT (solver.errors), on the Table 1 path built from numbers."""
+"""K-chart, random profiles, composite error and its DFT (solver.manufacturing), on the Table 1 path built from numbers."""
 import math
 
 import numpy as np
 import pytest
 
-from solver.errors.composite import CompositeOptions, CompositeSpectrum, composite_error, hunting_cycle
-from solver.errors.generate import ErrorOptions, generate_errors_on_path
-from solver.errors.kchart import INVOLUTE, ROOT_RELIEF, TIP_RELIEF, KChart, kcharts_for_path
-from solver.errors.path import MeshPath, path_from_geometry
-from solver.errors.profiles import ProfileOptions, ToothProfiles, draw_profiles, make_rng
-from solver.errors.tolerance import GearTolerance
+from solver.manufacturing.composite import CompositeOptions, CompositeSpectrum, composite_error, hunting_cycle
+from solver.manufacturing.generate import ErrorOptions, generate_errors_on_path
+from solver.manufacturing.kchart import INVOLUTE, ROOT_RELIEF, TIP_RELIEF, KChart, kcharts_for_path
+from solver.manufacturing.path import MeshPath, path_from_geometry
+from solver.manufacturing.profiles import ProfileOptions, ToothProfiles, draw_profiles, make_rng
+from solver.manufacturing.tolerance import GearTolerance
 from solver.gears.relief import Relief
 from solver.validation import InputError
 

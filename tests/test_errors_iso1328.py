@@ -1,7 +1,7 @@
-"""ISO 1328-1 profile tolerances from the accuracy grade (solver.errors.iso1328)."""
+"""ISO 1328-1 profile tolerances from the accuracy grade (solver.manufacturing.iso1328)."""
 import pytest
 
-from solver.errors.iso1328 import grade_range, involute_tolerance_m, profile_tolerance_um
+from solver.manufacturing.iso1328 import grade_range, involute_tolerance_m, profile_tolerance_um
 from solver.validation import InputError
 
 

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from solver.errors.generate import generate_errors
-from solver.errors.montecarlo import monte_carlo
+from solver.manufacturing.generate import generate_errors
+from solver.manufacturing.montecarlo import monte_carlo
 from solver.model import Model
 from solver.validation import InputError
 
@@ -83,8 +83,8 @@ def test_bad_input(kw, field):
 
 def test_full_spectrum_realisations():
     """--full-spectrum: each realisation excites with every line of its hunting cycle (20/20 teeth: 20 cycles)."""
-    from solver.errors.generate import generate_errors_on_path
-    from solver.errors.montecarlo import realisation_models
+    from solver.manufacturing.generate import generate_errors_on_path
+    from solver.manufacturing.montecarlo import realisation_models
     from solver.gears.relief import Relief
 
     from test_errors_core import standard_path

@@ -10,7 +10,7 @@ import pytest
 from presets import DEFAULT_PRESET, preset_names
 from solver.case import Case
 from solver.case_io import case_from_toml_text, load_case
-from solver.load import load_model
+from solver.model_source import load_model
 from solver.validation import InputError
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -23,7 +23,7 @@ def add_model_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def model_from_args(args):
-    from ..load import load_model
+    from ..model_source import load_model
 
     if args.torque is not None:
         in_range("--torque", args.torque, lo=0.0, lo_open=True, unit="N m")

@@ -35,7 +35,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args) -> int:
     from ..analysis.bifurcation import chaotic_bands
     from ..analysis.sweep_analysis import analyze_sweep
-    from ..load import load_model
+    from ..model_source import load_model
     from ..sweep import sweep
     from ..validation import InputError, in_range, integer
     from ..fileio import write_json

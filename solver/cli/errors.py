@@ -34,7 +34,7 @@ def add_error_arguments(p: argparse.ArgumentParser, *, points_flag: str = "--poi
 
 
 def error_options(args, case=None):
-    from ..errors.generate import ErrorOptions
+    from ..manufacturing.generate import ErrorOptions
 
     d = {}
     for key, arg in (("points", "points"), ("touch", "touch"), ("expansion", "expansion"), ("combine", "combine"),
@@ -50,8 +50,8 @@ def error_options(args, case=None):
 
 def tolerances(args, case):
     """The preset's (pinion, gear) tolerances with the command-line overrides applied."""
-    from ..errors.iso1328 import involute_tolerance_m
-    from ..errors.tolerance import GearTolerance
+    from ..manufacturing.iso1328 import involute_tolerance_m
+    from ..manufacturing.tolerance import GearTolerance
     from ..validation import InputError
 
     gears = (case.pair.pinion, case.pair.gear)
@@ -109,7 +109,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args) -> int:
     from ..case_io import load_case
-    from ..errors.generate import generate_errors
+    from ..manufacturing.generate import generate_errors
     from ..validation import InputError, integer
     from ..fileio import write_json
 

@@ -51,8 +51,8 @@ def reference(base, speeds, directions) -> dict:
 
 def run(args) -> int:
     from ..case_io import load_case
-    from ..errors.generate import generate_errors
-    from ..errors.montecarlo import monte_carlo
+    from ..manufacturing.generate import generate_errors
+    from ..manufacturing.montecarlo import monte_carlo
     from ..validation import InputError, in_range, integer
     from ..fileio import write_json
 

@@ -1,6 +1,6 @@
 """Tip and root relief of one gear's flank (the design profile modification of Table 1 and Fig. 3).
 
-Shared by the tooth contact analysis (initial separations, solver.gears) and the K-chart (solver.errors).
+Shared by the tooth contact analysis (initial separations, solver.gears) and the K-chart (solver.manufacturing).
 Roll angles are ξ = tan(α_y) in degrees, α_y the profile angle at the radius r_y: ξ = sqrt(r_y²/r_b² − 1)·180/π.
 Relief is a lack of material measured along the line of action (m), zero on the unmodified involute.
 """

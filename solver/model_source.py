@@ -1,4 +1,4 @@
-"""Load a model named on the command line: a preset name, a physical preset TOML or a dimensionless TOML.
+"""Where a Model comes from: a preset name, a physical preset TOML or a dimensionless TOML (`load_model(spec)`).
 
 A TOML file with a `[dimensionless]` table is a :class:`~solver.model.Model` directly (it accepts no other
 table). Anything else is a physical preset (gear data, torque, damping, tolerance), read by

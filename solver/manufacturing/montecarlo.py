@@ -186,7 +186,7 @@ def run_jobs(jobs: list[SweepJob], *, workers: int | None = None, scheduler: str
 
 
 def _context():
-    """Worker processes: forked from a fork server that has loaded the compiled kernels once (solver.errors.warm),
+    """Worker processes: forked from a fork server that has loaded the compiled kernels once (solver.manufacturing.warm),
     so workers start warm; where there is no fork server (Windows), spawn. Never a plain fork: the parent may hold
     threads (progress bar, Dask client) and forking a threaded process can deadlock. If a fork server is already
     running without the preload, workers simply load the kernels themselves: the results are the same."""
@@ -196,7 +196,7 @@ def _context():
         ctx = mp.get_context("forkserver")
     except ValueError:
         return mp.get_context("spawn")
-    ctx.set_forkserver_preload(["solver.errors.warm"])
+    ctx.set_forkserver_preload(["solver.manufacturing.warm"])
     return ctx
 
 

@@ -120,7 +120,7 @@ class KChart:
 
 
 def kcharts_for_path(path, reliefs, tolerances, *, band: str = "above") -> tuple[KChart, KChart]:
-    """The two K-charts of a pair from its :class:`~solver.errors.path.MeshPath`.
+    """The two K-charts of a pair from its :class:`~solver.manufacturing.path.MeshPath`.
 
     Args:
         path: MeshPath (active profile roll angles come from it).
