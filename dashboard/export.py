@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import io
 import json
-import math
 import re
 
 import numpy as np
+
+from solver.fileio import json_default
 
 from . import figures as F
 from .params import NOT_IN_CASE
@@ -90,12 +91,4 @@ def data_json(setting_text: str, point_result, runs) -> str:
     d = {"setting_toml": setting_text,
          "point": point_result.response.to_dict() if point_result is not None else None,
          "sweeps": [{"label": label, "without_errors": bool(ref), "result": res.to_dict()} for label, res, ref in runs]}
-    return json.dumps(d, allow_nan=False, default=_jsonable)
-
-
-def _jsonable(obj):
-    if isinstance(obj, np.ndarray):
-        return [None if isinstance(v, float) and not math.isfinite(v) else v for v in obj.tolist()]
-    if isinstance(obj, np.generic):
-        return obj.item()
-    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+    return json.dumps(d, allow_nan=False, default=json_default)

@@ -86,7 +86,7 @@ def case_from_settings(base, settings: "Settings"):
     for p in SETTINGS:
         if p.case_field == p.key and getattr(settings, p.key) != getattr(base, p.key):  # same name and unit
             changes[p.key] = getattr(settings, p.key)
-    from solver.errors.tolerance import GearTolerance
+    from solver.manufacturing.tolerance import GearTolerance
 
     tol_changed = tuple(settings.tolerance_um) != base_tolerance_um(base)
     # Generated errors are needed when the user changed tolerance or seed, or switched errors on for a preset
@@ -106,7 +106,7 @@ def case_from_settings(base, settings: "Settings"):
 
 def iso_tolerance_um(pair, grade: int, edition: int = ISO_EDITION) -> tuple[float, float]:
     """ISO 1328-1 total profile tolerance F_α (µm) of the pinion and the gear for a grade."""
-    from solver.errors.iso1328 import involute_tolerance_m
+    from solver.manufacturing.iso1328 import involute_tolerance_m
 
     out = []
     for g in (pair.pinion, pair.gear):

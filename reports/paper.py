@@ -178,14 +178,14 @@ def render_html(res: dict, elapsed_s: float) -> str:
             f"reproduced</title><style>{CSS}</style><script>{plotly.offline.get_plotlyjs()}</script></head><body>"
             f"<h1>Bonori &amp; Pellicano (2007), reproduced by spurdyn</h1><p>{meta}</p><p>Every number below is "
             f"computed by this run with spurdyn's own mesh stiffness (solver.gears) and error generator "
-            f"(solver.errors) unless it says “paper”. Regimes after Kahraman &amp; Singh; chaos = largest Lyapunov "
+            f"(solver.manufacturing) unless it says “paper”. Regimes after Kahraman &amp; Singh; chaos = largest Lyapunov "
             f"exponent of the mesh-period map > 0 (docs/analysis.md).</p><ul>{toc}</ul>{_summary(res)}"
             f"{''.join(parts)}"
             f"</body></html>")
 
 
 def _summary(res: dict) -> str:
-    """The issue's headline measurement up front: chaotic share at 100 N m with and without errors."""
+    """The headline measurement up front (the question the report exists to answer): chaotic share at 100 N m with and without errors."""
     f8 = res.get("fig8", {})
     if "skipped" in f8:
         return ""
@@ -210,7 +210,7 @@ def _commit() -> str:
 
 def build_report(out_dir, *, settings: compute.Settings | None = None, progress: bool = True) -> dict:
     """Compute everything, write out_dir/report.html and out_dir/report.json; returns {html, json, elapsed_s}."""
-    from solver.cli.common import write_atomic, write_json
+    from solver.fileio import json_safe, write_atomic, write_json
 
     settings = settings or compute.Settings()
     out = Path(out_dir)
@@ -232,22 +232,7 @@ def build_report(out_dir, *, settings: compute.Settings | None = None, progress:
     text = render_html(res, elapsed)
     if bar is not None:
         bar.close()
-    write_json(out / "report.json", _json_safe(res))
+    write_json(out / "report.json", json_safe(res, digits=8))  # 8 digits: far below every error bar, half the file
     write_atomic(out / "report.html", text)
     return {"html": str(out / "report.html"), "json": str(out / "report.json"), "elapsed_s": elapsed,
             "results": res}
-
-
-def _json_safe(obj):
-    """NaN/inf → None (strict JSON); floats to 8 significant digits."""
-    import math
-
-    if isinstance(obj, float):  # 8 significant digits: far below every error bar, halves the file
-        return float(f"{obj:.8g}") if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {str(k): _json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_json_safe(v) for v in obj]
-    if hasattr(obj, "item"):
-        return _json_safe(obj.item())
-    return obj

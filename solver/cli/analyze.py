@@ -35,10 +35,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args) -> int:
     from ..analysis.bifurcation import chaotic_bands
     from ..analysis.sweep_analysis import analyze_sweep
-    from ..load import load_model
+    from ..model_source import load_model
     from ..sweep import sweep
     from ..validation import InputError, in_range, integer
-    from .common import write_json
+    from ..fileio import write_json
 
     lo = in_range("--from", args.speed_from, lo=0.0, lo_open=True)
     hi = in_range("--to", args.speed_to, lo=0.0, lo_open=True)
