@@ -5,7 +5,8 @@
 The shared mode (default): one :class:`~dashboard.session.Session` on ``server.gui``/``server.scene``, optionally
 under a presenter key. The private mode: one Session per browser, all solver work through a fair queue
 (dashboard/classroom.py, docs/classroom.md). The port is checked before viser binds (viser would silently move to
-the next free port), the share-tunnel button is hidden, and the solver processes are warmed up at start.
+the next free port), the share-tunnel button is hidden, every inbound message passes the wire firewall (an
+allow-list, dashboard/classroom/firewall.py), and the solver processes are warmed up at start.
 """
 from __future__ import annotations
 
@@ -25,8 +26,9 @@ class Dashboard:
     """A running server: ``.server`` (viser), ``.session`` (None in private mode), ``.room``, ``.port``;
     ``close()`` stops everything."""
 
-    def __init__(self, server, session, lanes: list, room=None, store=None):
+    def __init__(self, server, session, lanes: list, room=None, store=None, firewall=None):
         self.server, self.session, self._lanes, self.room, self.store = server, session, lanes, room, store
+        self.firewall = firewall  # dashboard/classroom/firewall.py: what a browser may send
         self.port = server.get_port()
 
     def close(self) -> None:
@@ -88,14 +90,16 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
     if server.get_port() != port:  # lost a race for the port after our check
         server.stop()
         raise InputError("--port", f"{port} became busy while starting (viser moved to {server.get_port()})")
+    from .classroom.client_limit import ClientLimiter
+    from .classroom.firewall import Firewall
+    from .classroom.rooms import build_private, build_shared
+
+    limiter = ClientLimiter(max_clients)
+    firewall = Firewall(server, limiter=limiter)  # before anyone connects: every inbound message passes it
     server.gui.configure_theme(control_width="large", show_share_button=False, dark_mode=False)
     server.gui.main_panel.dock_left()
     server.gui.main_panel.set_width(360)
     server.scene.set_up_direction("+y")
-    from .classroom.client_limit import ClientLimiter
-    from .classroom.rooms import build_private, build_shared
-
-    limiter = ClientLimiter(max_clients)
     # Cheap lighting: software WebGL (a headless or GPU-less browser) renders each frame on the CPU; shadows and
     # the image-based environment light made a frame cost ~0.7 s there under load, blocking the plots behind it.
     server.scene.configure_default_lights(enabled=True, cast_shadow=False)
@@ -109,7 +113,7 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
                              refuse_close_s=refuse_close_s, fit=lambda client, pair: fit_camera(
                                  server, pair, clients=False, client=client))
         fit_camera(server, library.load(preset).pair, clients=False)
-        return Dashboard(server, None, [], room=room)
+        return Dashboard(server, None, [], room=room, firewall=firewall)
     session = Session(gui=server.gui, scene=server.scene, atomic=server.atomic, library=library, preset=preset,
                       speed=speed, lanes_factory=lanes_factory, animation=animation, view=view,
                       flush=server.flush)
@@ -117,7 +121,7 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
     fit_camera(server, session.case.pair, clients=False)
     room, store = build_shared(server, session, presenter_key=presenter_key, limiter=limiter, state_file=state_file,
                                refuse_close_s=refuse_close_s)
-    return Dashboard(server, session, lanes, room=room, store=store)
+    return Dashboard(server, session, lanes, room=room, store=store, firewall=firewall)
 
 
 def fit_camera(server, pair, *, clients: bool = True, client=None) -> None:

@@ -8,6 +8,7 @@ from pathlib import Path
 from solver.validation import InputError
 
 from .controls import case_from_settings
+from .plain_text import plain
 
 
 class CaseLibrary:
@@ -76,11 +77,11 @@ class StatusLine:
         lines.append(f"**Status:** {head}")
         for key, sign in (("warning", "⚠"), ("sweep_warning", "⚠"), ("input_error", "⛔"), ("error", "⛔")):
             if p[key]:
-                lines.append(f"{sign} {_md_escape(p[key])}")
+                lines.append(f"{sign} {plain(p[key])}")
         if p["ready"]:
             lines.append(f"<small>{p['ready']}</small>")
         if p["presenter"]:  # who controls the shared state (issue 7)
-            lines.append(f"<small>{_md_escape(p['presenter'])}</small>")
+            lines.append(f"<small>{plain(p['presenter'])}</small>")
         return "  \n".join(lines)
 
     @staticmethod
@@ -96,16 +97,12 @@ class StatusLine:
         return f"Errors generated from the K-chart: involute tolerance {tol} µm (pinion / gear), seed {case.seed}."
 
 
-def _md_escape(text: str) -> str:
-    return text.replace("*", "\\*").replace("_", "\\_").replace("<", "&lt;")
-
-
 def pair_text(case) -> str:
     p = case.pair
     relief = "with relief" if (p.pinion.relief.is_modified or p.gear.relief.is_modified) else "no relief"
     return (f"z = {p.pinion.teeth}/{p.gear.teeth} · m = {p.pinion.module_m * 1e3:g} mm · a = {p.a_m * 1e3:.2f} mm · "
             f"2b = {p.backlash_loa_m * 1e3:.3f} mm · ε = {p.contact_ratio:.3f} · {relief}  \n"
-            f"<small>{_md_escape(case.description or case.name)}</small>")
+            f"<small>{plain(case.description or case.name, max_chars=400)}</small>")
 
 
 def rpm_text(result, speed: float) -> str:

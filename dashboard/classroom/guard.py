@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from typing import Callable, Iterable
 
+from ..plain_text import shown as short_repr
+
 
 class GuiGuard:
     """A filter in front of viser's GUI message handlers: presenter-only inputs and well-typed values.
@@ -113,7 +115,7 @@ def bad_value(handle, value) -> str:
         return ""
     label = getattr(impl.props, "label", "") or "input"
     current = impl.value
-    shown = repr(value) if not isinstance(value, str) else repr(value[:40])
+    shown = short_repr(value)  # bounded: a 30 KB list once became a 30 KB status line
     if isinstance(current, bool):
         return "" if isinstance(value, bool) else f"{label} must be on or off, got {shown}"
     if isinstance(current, (int, float)):

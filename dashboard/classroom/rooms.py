@@ -15,6 +15,7 @@ import threading
 from typing import Callable
 
 from .. import viser_compat  # noqa: F401  (fixes a thread-safety race in viser 1.1.1's message buffer)
+from ..plain_text import plain
 from .access import PresenterLock
 from .client_limit import ClientLimiter
 from .guard import GuiGuard, send_to_client, set_disabled_for
@@ -131,6 +132,9 @@ class _Panel:
     def __init__(self, room: SharedRoom, client):
         self.room, self.client = room, client
         gui = client.gui
+        # Guarded before its inputs exist: a crafted hand-over value ("browser #x", None) raised in the thread pool.
+        GuiGuard(client._websock_connection, gui, send=lambda cid, msg: client._websock_connection.queue_message(msg),
+                 exempt=(), on_rejected=lambda cid, h, v, reason: self._say(reason, prefix=""))
         with gui.add_folder("Presenter", order=-100):
             self.role = gui.add_markdown("")
             self.key = gui.add_text(KEY_LABEL, "", hint="the key the presenter was given at start; never shared")
@@ -149,8 +153,11 @@ class _Panel:
         self.key.value = ""  # cleared at once, whatever the outcome
         ok, message = self.room.lock.try_unlock(self.client.client_id, attempt)
         if not ok:
-            self.role.content = f"**Viewing** · ⛔ {message}"
+            self._say(message)
         # on success the lock's listener calls show_role()
+
+    def _say(self, message: str, prefix: str = "**Viewing** · ") -> None:
+        self.role.content = f"{prefix}⛔ {plain(message)}"  # data, never markdown (see plain_text.py)
 
     def _handover(self, event) -> None:
         choice = str(self.viewers.value)
