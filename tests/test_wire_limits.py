@@ -85,13 +85,13 @@ def test_flooder_is_cut_off_and_others_are_answered():
         _close(loop, d)
 
 
-def test_bad_messages_do_not_flood_the_log(capfd):
-    d, loop = _serve(), vc.Loop()
-    url = f"http://127.0.0.1:{d.port}/"
+def test_bad_messages_do_not_flood_the_log():
+    server, loop = bench_load.Server("--no-animation"), vc.Loop()  # a real server process: its log file
     try:
-        (c,) = wa.connect(loop, url)
+        (c,) = wa.connect(loop, server.url)
         torque = c.find("Torque (N m)").uuid
-        capfd.readouterr()
+        time.sleep(1.0)
+        before = server.log_path.stat().st_size
 
         async def bad():
             try:
@@ -101,39 +101,45 @@ def test_bad_messages_do_not_flood_the_log(capfd):
                                   "part_count": 1, "size_bytes": 10})
                     await c.send({"type": "FileTransferPart", "source_component_uuid": torque,
                                   "transfer_uuid": f"t{i}", "part_index": 0, "content": b"12345"})
-            except Exception:
+            except Exception:  # cut off by the server
                 pass
         loop.run(bad(), timeout=60)
         time.sleep(2.0)
-        out = capfd.readouterr()
-        grown = len((out.out + out.err).encode())
-        assert grown < 4000, f"{grown} bytes of log for 2000 bad messages:\n{(out.out + out.err)[:2000]}"
+        grown = server.log_path.stat().st_size - before
+        assert grown < 4000, f"{grown} bytes of log for 2000 bad messages:\n{server.log_text()[-2000:]}"
+        assert server.proc.poll() is None
     finally:
-        _close(loop, d)
+        loop.close()
+        server.stop()
 
 
 def test_private_slider_flood_does_not_starve_another_sandbox():
-    d, loop = _serve(mode="private"), vc.Loop()
-    url = f"http://127.0.0.1:{d.port}/"
+    server, loop = bench_load.Server("--no-animation", "--mode", "private"), vc.Loop()
     try:
-        a, b = wa.connect(loop, url, 2)
+        a, b = wa.connect(loop, server.url, 2)
         wa.first_plot(loop, [a, b])
         sa, sb = a.find(SPEED).uuid, b.find(SPEED).uuid
 
-        async def flood():
+        async def flood():  # about 10,000 distinct values a second for 6 s (the issue: 20,000 in 1-2 s)
+            t0, i = time.monotonic(), 0
             try:
-                for i in range(20_000):  # 20,000 distinct values as fast as the socket takes them
+                while time.monotonic() - t0 < 6.0:
+                    i += 1
+                    if i % 100 == 0:
+                        await asyncio.sleep(0.01)
                     await a._ws.send(vc.encode_message({"type": "GuiUpdateMessage", "uuid": sa,
-                                                        "updates": {"value": 0.6 + i * 1e-4}}))
-            except Exception:
+                                                        "updates": {"value": round(0.6 + (i % 15000) * 1e-4, 4)}}))
+            except Exception:  # cut off by the server
                 pass
         fut = loop.submit(flood())
-        time.sleep(0.3)
-        loop.run(b.set_value(sb, 1.357))
-        assert wa.plot_for_speed(loop, b, 1.357, 15), "the other sandbox got no answer within 15 s"
+        time.sleep(1.0)
+        for v in (1.357, 1.468):  # before 4acdbe2's fix: 12 s, then no answer within 90 s
+            loop.run(b.set_value(sb, v))
+            assert wa.plot_for_speed(loop, b, v, 10), f"the other sandbox got no answer to {v} within 10 s"
         fut.result(60)
     finally:
-        _close(loop, d)
+        loop.close()
+        server.stop()
 
 
 # --- the mechanisms, on a bare viser server with the firewall -------------------------------------------------------
