@@ -56,6 +56,8 @@ MAX_LIST_ITEMS = 16  # vector inputs (rgb, vector3, multi-slider): a handful of 
 MESSAGES_PER_S, BURST_MESSAGES = 200.0, 400.0  # why: a browser sends <= 60 camera + 20 GUI messages a second
 ABUSE_TOKENS, ABUSE_REFILL_PER_S = 1000.0, 100.0  # dropped messages tolerated before the connection is closed
 GUI_UPDATES_PER_S, GUI_BURST = 20.0, 5.0  # why: the browser itself throttles inputs to 20 Hz
+PENALTY_MAX_S = 30.0  # a new connection from an address cut off for flooding waits 2, 4, 8 ... up to this
+PENALTY_MEMORY_S = 120.0  # an address's strikes are forgotten after this long without one
 REFUSED_WAIT_S = 3.0  # an over-the-limit connection that sends no camera message is closed after this
 UPLOAD_MAX_BYTES = 1_000_000  # default cap of an opted-in upload
 CLOSE_POLICY = 1008  # websocket close code "policy violation"
@@ -111,6 +113,7 @@ class Firewall:
         self.uploads: dict[str, _Upload] = {}
         self.dropped: dict[str, int] = {}  # reason -> count (for tests and the benchmark)
         self.disconnected = 0
+        self._strikes: dict[str, tuple[int, float]] = {}  # remote address -> (flood cut-offs, when the last was)
         self._lock = threading.Lock()
         ws = server._websock_server
         ws.on_client_connect(self._opened)
@@ -128,11 +131,16 @@ class Firewall:
                                      None if mime_types is None else tuple(mime_types))
 
     # --- connections ---
-    def _opened(self, conn) -> None:
+    async def _opened(self, conn) -> None:
         cid = conn.client_id
         ws = self.server._websock_server._live_connections.get(cid)
         if ws is None:
             return
+        delay_s = self._penalty_s(ws)
+        if delay_s > 0:  # before viser sends this connection the whole GUI (~2 MB): reconnecting to flood is slow
+            self.log.line("penalty", f"firewall: connection {cid} from an address cut off for flooding waits "
+                                     f"{delay_s:.0f} s")
+            await asyncio.sleep(delay_s)
         admitted = self.limiter.open_connection(cid) if self.limiter is not None else True
         gate = _Gate(self, cid, ws, admitted=admitted)
         with self._lock:
@@ -149,6 +157,29 @@ class Firewall:
             gate.uploads.clear()
         if self.limiter is not None:
             self.limiter.close_connection(conn.client_id)
+
+    def _address(self, ws) -> str:
+        try:
+            return str(ws.remote_address[0])
+        except Exception:
+            return "?"
+
+    def _penalty_s(self, ws) -> float:
+        """Back-off for a new connection from an address whose connection was cut off for flooding. A delay, not a
+        refusal: behind a proxy every browser has the proxy's address (per-address limits belong in the proxy)."""
+        with self._lock:
+            strikes, last = self._strikes.get(self._address(ws), (0, 0.0))
+        if strikes == 0 or time.monotonic() - last > PENALTY_MEMORY_S:
+            return 0.0
+        return min(PENALTY_MAX_S, 2.0 ** strikes) - (time.monotonic() - last)
+
+    def strike(self, ws) -> None:
+        addr = self._address(ws)
+        with self._lock:
+            strikes, last = self._strikes.get(addr, (0, 0.0))
+            if time.monotonic() - last > PENALTY_MEMORY_S:
+                strikes = 0
+            self._strikes[addr] = (strikes + 1, time.monotonic())
 
     def note(self, reason: str, cid, detail: str = "") -> None:
         """Count a dropped message and report it (one line per reason and interval, with a count of repeats)."""
@@ -269,6 +300,7 @@ class _Gate:
             self.fw.disconnected += 1
             self.fw.log.line("disconnect", f"firewall: closing connection {self.cid}: sustained flood of refused "
                                            f"or excess messages")
+            self.fw.strike(self.ws)
             self.close_now("too many messages")
 
     def _check_camera(self, msg, size) -> str:
