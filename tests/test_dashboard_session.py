@@ -45,7 +45,10 @@ def settle(s) -> None:
 
 
 def status(gui) -> str:
-    return gui.markdowns[1].content  # [0] is the title line
+    """The status line as a browser shows it ([0] is the title line): echoed text is backslash-escaped markdown."""
+    import re
+
+    return re.sub(r"\\(.)", r"\1", gui.markdowns[1].content)
 
 
 def test_every_parameter_has_its_widget_by_key_with_the_tables_label(make):

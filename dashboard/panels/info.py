@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from .status import _md_escape
+from ..plain_text import plain
 
 
 def pair_text(case) -> str:
@@ -11,7 +11,7 @@ def pair_text(case) -> str:
     relief = "with relief" if (p.pinion.relief.is_modified or p.gear.relief.is_modified) else "no relief"
     return (f"z = {p.pinion.teeth}/{p.gear.teeth} · m = {p.pinion.module_m * 1e3:g} mm · a = {p.a_m * 1e3:.2f} mm · "
             f"2b = {p.backlash_loa_m * 1e3:.3f} mm · ε = {p.contact_ratio:.3f} · {relief}  \n"
-            f"<small>{_md_escape(case.description or case.name)}</small>")
+            f"<small>{plain(case.description or case.name, max_chars=400)}</small>")
 
 
 def rpm_text(result, speed: float) -> str:

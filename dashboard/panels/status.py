@@ -1,6 +1,8 @@
 """The status line (what is computing, the last solve time, warnings and errors) and the sweep progress bar."""
 from __future__ import annotations
 
+from ..plain_text import plain
+
 
 class StatusLine:
     """What is computing, the last solve time, warnings and errors: one markdown block (the session's thread)."""
@@ -26,16 +28,12 @@ class StatusLine:
         lines.append(f"**Status:** {head}")
         for key, sign in (("warning", "⚠"), ("sweep_warning", "⚠"), ("input_error", "⛔"), ("error", "⛔")):
             if p[key]:
-                lines.append(f"{sign} {_md_escape(p[key])}")
+                lines.append(f"{sign} {plain(p[key])}")
         if p["ready"]:
             lines.append(f"<small>{p['ready']}</small>")
         if p["presenter"]:  # who controls the shared state
-            lines.append(f"<small>{_md_escape(p['presenter'])}</small>")
+            lines.append(f"<small>{plain(p['presenter'])}</small>")
         return "  \n".join(lines)
-
-
-def _md_escape(text: str) -> str:
-    return text.replace("*", "\\*").replace("_", "\\_").replace("<", "&lt;")
 
 
 class StatusPanel:
