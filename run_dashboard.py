@@ -36,10 +36,13 @@ def build_parser() -> argparse.ArgumentParser:
     c = p.add_argument_group("classroom (docs/classroom.md)")
     c.add_argument("--mode", choices=("shared", "private"), default="shared",
                    help="shared: one state for everyone (lecture, review); private: each browser its own sandbox")
-    c.add_argument("--presenter-key", default=None, metavar="KEY|auto",
-                   help="shared mode: only the browser that entered this key controls; 'auto' generates one and "
-                        "prints it once to the terminal. Prefer the SPURDYN_PRESENTER_KEY environment variable: an "
-                        "argument is visible to every user in `ps`. Off loopback, a key is generated if none given")
+    c.add_argument("--presenter-key", default=None, metavar="auto",
+                   help="shared mode: 'auto' generates a key (>= 128 bits) and prints it once to the terminal "
+                        "(never to a redirected output). A literal key here is refused: every user sees it in "
+                        "`ps`; use --presenter-key-file or SPURDYN_PRESENTER_KEY. Off loopback, a key is "
+                        "generated if none is given")
+    c.add_argument("--presenter-key-file", default=None, metavar="FILE",
+                   help="shared mode: read the presenter key from FILE (a regular file, at most 4 KB, first line)")
     c.add_argument("--max-clients", type=int, default=None, metavar="N",
                    help="at most N browsers; the next one gets a 'dashboard full' notice")
     c.add_argument("--state-file", default=None, metavar="FILE",
@@ -52,32 +55,49 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _presenter_key(args, loopback: bool) -> tuple[str | None, bool]:
-    """(key or None, generated?) from --presenter-key / SPURDYN_PRESENTER_KEY; a key is required off loopback."""
+    """(key or None, generated?) from --presenter-key auto / --presenter-key-file / SPURDYN_PRESENTER_KEY.
+
+    SPURDYN_PRESENTER_KEY is removed from os.environ here, whatever the mode: the solver processes are spawned
+    with this process's environment and must not inherit the key."""
     from dashboard.classroom.access import generate_key
+    from dashboard.classroom.key_source import MIN_KEY_CHARS, read_key_file
     from solver.validation import InputError
 
-    key = args.presenter_key if args.presenter_key is not None else os.environ.get("SPURDYN_PRESENTER_KEY")
+    env_key = os.environ.pop("SPURDYN_PRESENTER_KEY", None)
     if args.mode == "private":
-        if args.presenter_key is not None:
-            raise InputError("--presenter-key", "only applies to --mode shared (private sandboxes have no presenter)")
+        for flag, value in (("--presenter-key", args.presenter_key), ("--presenter-key-file", args.presenter_key_file)):
+            if value is not None:
+                raise InputError(flag, "only applies to --mode shared (private sandboxes have no presenter)")
         return None, False
-    if key is not None and not key.strip():
-        raise InputError("--presenter-key", "must not be empty")
-    if key == "auto" or (key is None and not loopback):
+    if args.presenter_key is not None and args.presenter_key != "auto":
+        raise InputError("--presenter-key", "takes only 'auto': a key on the command line is visible to every "
+                                            "user in `ps`; use --presenter-key-file FILE or SPURDYN_PRESENTER_KEY")
+    if args.presenter_key is not None and args.presenter_key_file is not None:
+        raise InputError("--presenter-key-file", "give either it or --presenter-key auto, not both")
+    if args.presenter_key_file is not None:
+        return read_key_file(args.presenter_key_file), False
+    key = env_key
+    if key is not None and key != "auto" and len(key.strip()) < MIN_KEY_CHARS:
+        raise InputError("SPURDYN_PRESENTER_KEY", f"has {len(key.strip())} characters, at least {MIN_KEY_CHARS} "
+                                                  f"needed (or 'auto')")
+    if args.presenter_key == "auto" or key == "auto" or (key is None and not loopback):
         return generate_key(), True
     return key, False
 
 
-def _print_key_once(key: str) -> None:
-    """To the controlling terminal only (not into a redirected log); standard output if there is none."""
-    text = (f"Presenter key: {key}\n  (printed once, not logged; enter it in the Presenter panel to take control)\n")
+def _open_terminal():
+    """The controlling terminal for writing, or None (a service, a detached session): a generated key goes
+    there only, never to standard output, which may be a log file."""
     try:
-        with open("/dev/tty", "w", encoding="utf-8") as tty:
-            tty.write(text)
-        return
+        return open("/dev/tty", "w", encoding="utf-8")
     except OSError:
-        pass
-    print(text, end="", flush=True)
+        return None
+
+
+def _print_key_once(tty, key: str) -> None:
+    tty.write(f"Presenter key: {key}\n  (printed once, to this terminal only, not logged; enter it in the "
+              f"Presenter panel to take control)\n")
+    tty.close()
 
 
 def _is_loopback(host: str) -> bool:
@@ -112,6 +132,11 @@ def main(argv: list[str] | None = None) -> int:
             if not parent.is_dir():
                 raise InputError("--state-file", f"directory does not exist: {parent}")
         key, generated = _presenter_key(args, _is_loopback(args.host))
+        tty = _open_terminal() if generated else None
+        if generated and tty is None:
+            raise InputError("--presenter-key", "a generated key can only be shown on a terminal and there is "
+                                                "none; give the key with --presenter-key-file FILE or "
+                                                "SPURDYN_PRESENTER_KEY")
         from dashboard.app import serve
         from dashboard.export import read_dashboard_comments
         from presets.loader import DEFAULT_PRESET
@@ -148,7 +173,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     shown = "localhost" if args.host in ("127.0.0.1", "localhost") else args.host
     if generated:
-        _print_key_once(key)
+        _print_key_once(tty, key)
     how = f"{args.mode} mode" + (", presenter key set" if key else "") + (
         f", at most {args.max_clients} browsers" if args.max_clients else "")
     print(f"spurdyn dashboard on http://{shown}:{dash.port}/  (preset {preset}, Ω = {speed:g}; {how}; Ctrl-C stops)",

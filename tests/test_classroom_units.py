@@ -19,20 +19,26 @@ class FakeClock:
         return self.t
 
 
-def test_generated_key_is_random_and_readable():
+def test_generated_key_is_random_readable_and_128_bits():
+    from dashboard.classroom.access import KEY_ALPHABET, key_bits
+
     keys = {generate_key() for _ in range(50)}
     assert len(keys) == 50
     for k in keys:
-        assert len(k) == 14 and k.count("-") == 2 and not set(k) & set("0o1li")
+        groups = k.split("-")
+        assert all(len(g) == 4 for g in groups) and not set(k) & set("0o1li")
+        assert set(k.replace("-", "")) <= set(KEY_ALPHABET)
+        assert len(KEY_ALPHABET) ** len(k.replace("-", "")) >= 2**128  # the entropy of this very key's format
+    assert key_bits() >= 128
 
 
 def test_unlock_handover_release():
     changes = []
     lock = PresenterLock("sesame", on_change=lambda a, b: changes.append((a, b)))
     assert not lock.generated and lock.presenter is None
-    ok, msg = lock.try_unlock(1, "wrong")
-    assert not ok and "sesame" not in msg and "4 tries left" in msg
-    assert lock.try_unlock(1, " sesame ")[0] and lock.is_presenter(1) and not lock.is_presenter(2)
+    ok, msg = lock.try_unlock(1, "wrong", source="10.0.0.1")
+    assert not ok and msg == "wrong key"  # nothing about tries left or how close the guess was
+    assert lock.try_unlock(1, " sesame ", source="10.0.0.1")[0] and lock.is_presenter(1) and not lock.is_presenter(2)
     assert not lock.is_presenter(None)  # programmatic updates are not a client
     assert not lock.hand_over(2, 3)  # only the presenter hands over
     assert lock.hand_over(1, 2) and lock.is_presenter(2) and not lock.is_presenter(1)
@@ -45,18 +51,70 @@ def test_unlock_handover_release():
     assert changes == [(None, 1), (1, 2), (2, 3), (3, None)]
 
 
-def test_lockout_after_wrong_keys():
+def test_refusals_are_the_same_whatever_the_guess():
+    lock = PresenterLock("k3y-k3y-k3y-k3y", free_attempts=100)
+    msgs = {lock.try_unlock(1, guess, source="a")[1] for guess in ("", "k", "k3y-k3y-k3y-k3", "k3y-k3y-k3y-k3y-",
+                                                                      "x" * 1000, "K3Y-K3Y-K3Y-K3Y")}
+    assert msgs == {"wrong key"}
+
+
+def test_lockout_per_address_backs_off_exponentially_across_connections():
     clock = FakeClock()
-    lock = PresenterLock("k3y", max_attempts=3, lockout_s=30, clock=clock)
-    for _ in range(2):
-        assert not lock.try_unlock(7, "x")[0]
-    ok, msg = lock.try_unlock(7, "y")
-    assert not ok and "locked for 30 s" in msg
-    ok, msg = lock.try_unlock(7, "k3y")  # even the right key waits out the lock-out
-    assert not ok and "try again" in msg
-    assert lock.try_unlock(8, "k3y")[0]  # another client is not affected
-    clock.t = 31
-    assert lock.try_unlock(7, "k3y")[0]
+    lock = PresenterLock("k3y", free_attempts=3, backoff_start_s=2, clock=clock)
+    for cid in (1, 2, 3):  # three connections (a reconnect each time) from one address
+        assert lock.try_unlock(cid, "x", source="10.0.0.7") == (False, "wrong key")
+    ok, msg = lock.try_unlock(4, "y", source="10.0.0.7")  # a fourth connection: still the same address
+    assert not ok and msg == "wrong key: try again in 2 s"
+    assert lock.try_unlock(5, "k3y", source="10.0.0.7") == (False, "try again in 2 s")  # not even checked
+    assert lock.try_unlock(6, "k3y", source="10.0.0.8")[0]  # another address is not affected
+    waits = []
+    for _ in range(5):  # each further wrong key doubles the wait
+        clock.t += waits[-1] if waits else 2.0
+        ok, msg = lock.try_unlock(9, "z", source="10.0.0.7")
+        waits.append(float(msg.rsplit(" ", 2)[1]))
+    assert waits == [4, 8, 16, 32, 64]
+    clock.t += 64
+    assert lock.try_unlock(9, "k3y", source="10.0.0.7")[0]
+    assert lock.try_unlock(10, "x", source="10.0.0.7") == (False, "wrong key")  # success forgave the count
+
+
+def test_server_wide_budget_bounds_many_addresses():
+    clock = FakeClock()
+    lock = PresenterLock("k3y", free_attempts=3, server_burst=30, server_refill_s=6, clock=clock)
+    for i in range(10):  # 10 addresses, 3 free wrong keys each: the server-wide bucket is empty
+        for _ in range(3):
+            assert not lock.try_unlock(i, "x", source=f"10.0.1.{i}")[0]
+    assert lock.checked == 30
+    ok, msg = lock.try_unlock(99, "k3y", source="10.0.2.1")  # a fresh address, even with the right key, waits
+    assert not ok and msg == "try again in 6 s" and lock.checked == 30
+    clock.t = 6.0  # one token back: one more key is checked
+    assert lock.try_unlock(99, "k3y", source="10.0.2.1")[0]
+    # Long-run: 1000 addresses guessing for 10 minutes get 10 a minute, not 1000 × 3.
+    lock2 = PresenterLock("k3y", server_burst=30, server_refill_s=6, clock=clock)
+    clock.t = 0.0
+    for step in range(600):
+        clock.t = float(step)
+        for j in range(20):
+            lock2.try_unlock(j, "x", source=f"10.{step % 50}.{j}.1")
+    assert lock2.checked <= 30 + 600 / 6 + 1
+
+
+def test_one_address_cannot_empty_the_server_budget():
+    clock = FakeClock()
+    lock = PresenterLock("k3y", clock=clock)  # the defaults
+    for step in range(3600):  # one address guessing as fast as it is answered, for an hour
+        clock.t = step / 10
+        lock.try_unlock(1, "x", source="10.9.9.9")
+    assert lock.try_unlock(2, "k3y", source="10.0.0.2")[0]  # the presenter, elsewhere, gets in at once
+
+
+def test_remote_source_groups_ipv6_by_64():
+    from dashboard.classroom.remote import source_of
+
+    assert source_of("127.0.0.2") == "127.0.0.2"
+    assert source_of("::ffff:10.1.2.3") == "10.1.2.3"
+    assert source_of("2001:db8:1:2:aaaa::1") == source_of("2001:db8:1:2:bbbb::9") == "2001:db8:1:2::/64"
+    assert source_of("2001:db8:1:3::1") != source_of("2001:db8:1:2::1")
 
 
 def test_empty_key_refused():

@@ -87,8 +87,9 @@ class RawClient:
         errors: decode errors (must stay empty).
     """
 
-    def __init__(self, url: str, *, camera: bool = True, name: str = ""):
+    def __init__(self, url: str, *, camera: bool = True, name: str = "", source_ip: str | None = None):
         self.url = url.replace("http://", "ws://").replace("https://", "wss://")
+        self.source_ip = source_ip  # e.g. "127.0.0.2": another remote address on loopback (Linux routes 127/8)
         self.camera, self.name = camera, name
         self.components: dict[str, Component] = {}
         self.plot_updates: list[tuple[float, str, str]] = []
@@ -103,8 +104,9 @@ class RawClient:
         self._task: asyncio.Task | None = None
 
     async def connect(self, timeout_s: float = 30.0) -> "RawClient":
+        extra = {"local_addr": (self.source_ip, 0)} if self.source_ip else {}
         self._ws = await websockets.connect(self.url, subprotocols=[SUBPROTOCOL], max_size=None,
-                                            open_timeout=timeout_s, compression=None)
+                                            open_timeout=timeout_s, compression=None, **extra)
         self._task = asyncio.get_running_loop().create_task(self._reader())
         if self.camera:
             await self.send(camera_message())

@@ -18,6 +18,7 @@ from .. import viser_compat  # noqa: F401  (fixes a thread-safety race in viser 
 from .access import PresenterLock
 from .client_limit import ClientLimiter
 from .guard import GuiGuard, send_to_client, set_disabled_for
+from .remote import remote_source
 
 EXPORT_LABELS = ("Figures (HTML)", "Data (CSV)", "Data (JSON)", "Setting (TOML)")  # a download goes to the clicker
 KEY_LABEL, UNLOCK_LABEL = "Presenter key", "Unlock"
@@ -147,7 +148,8 @@ class _Panel:
     def _unlock(self, event) -> None:
         attempt = str(self.key.value)
         self.key.value = ""  # cleared at once, whatever the outcome
-        ok, message = self.room.lock.try_unlock(self.client.client_id, attempt)
+        source = remote_source(self.room.server, self.client.client_id)  # the lock-out counts per address
+        ok, message = self.room.lock.try_unlock(self.client.client_id, attempt, source=source)
         if not ok:
             self.role.content = f"**Viewing** · ⛔ {message}"
         # on success the lock's listener calls show_role()
