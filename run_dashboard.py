@@ -100,6 +100,27 @@ def _print_key_once(tty, key: str) -> None:
     tty.close()
 
 
+def _check_state_file(path: Path) -> None:
+    """A path the server can write its state to, or InputError (exit 2) now rather than a failure per write.
+    A file there that cannot be read (a FIFO, a link to a device, bad JSON) is not an error: it is reported
+    and replaced by the first write (docs/classroom.md)."""
+    import tempfile
+
+    from solver.validation import InputError
+
+    if path.is_dir():
+        raise InputError("--state-file", f"is a directory: {path} (give a file name in it)")
+    parent = path.absolute().parent
+    if not parent.is_dir():
+        raise InputError("--state-file", f"directory does not exist: {parent}")
+    try:  # what each write does: a temporary file in that directory, then a rename
+        fd, probe = tempfile.mkstemp(prefix=path.name + ".", suffix=".probe", dir=parent)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as err:
+        raise InputError("--state-file", f"cannot write in {parent}: {err.strerror or err}") from None
+
+
 def _is_loopback(host: str) -> bool:
     if host == "localhost":
         return True
@@ -128,9 +149,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.state_file is not None:
             if args.mode != "shared":
                 raise InputError("--state-file", "only applies to --mode shared")
-            parent = Path(args.state_file).expanduser().resolve().parent
-            if not parent.is_dir():
-                raise InputError("--state-file", f"directory does not exist: {parent}")
+            _check_state_file(Path(args.state_file).expanduser())
         key, generated = _presenter_key(args, _is_loopback(args.host))
         tty = _open_terminal() if generated else None
         if generated and tty is None:

@@ -11,6 +11,7 @@ hand-over list and Release for the presenter. Nothing of the key is ever sent to
 """
 from __future__ import annotations
 
+import sys
 import threading
 from typing import Callable
 
@@ -243,6 +244,11 @@ class ClassroomMixin:
         if self.request_point():
             self.request_sweep()
 
+    def report_state_file_error(self, text: str) -> None:
+        """A failed state-file write (from the store's timer thread), once per run of failures."""
+        self.status.set(error=text)
+        self._show_status()
+
     def set_presenter_text(self, text: str) -> None:
         self.status.set(presenter=text)
         self._show_status()
@@ -255,18 +261,20 @@ def build_shared(server, session, *, presenter_key: str | None, limiter: ClientL
     room = SharedRoom(server, session, lock=lock, limiter=limiter, refuse_close_s=refuse_close_s)
     store = None
     if state_file:
-        from solver.validation import InputError
-
         from ..controls import Settings
-        from .state_store import StateStore, settings_from_state, settings_to_state
+        from .state_store import StateFileError, StateStore, settings_from_state, settings_to_state
 
-        store = StateStore(state_file)
-        saved = store.load()
-        if saved is not None:
-            try:
-                session.apply_settings(settings_from_state(saved, Settings))
-            except (InputError, TypeError, ValueError) as err:
-                session.report_input_error(f"state file {state_file} not used: {err}")
+        store = StateStore(state_file, on_error=session.report_state_file_error)
+        try:
+            saved = store.read()
+            settings = None if saved is None else settings_from_state(saved, Settings, session.library.names())
+        except StateFileError as err:  # one line in the terminal and the page; the defaults
+            text = f"state file {state_file} not used: it {err}; starting from the defaults"
+            print(f"warning: {text}", file=sys.stderr, flush=True)
+            session.report_input_error(text)
+        else:
+            if settings is not None:
+                session.apply_settings(settings)
         session.on_settings = lambda s: store.save_soon(settings_to_state(s))
     if lock is not None:
         session.set_presenter_text("control: nobody yet (the presenter enters the key in the Presenter panel)")
