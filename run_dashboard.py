@@ -151,11 +151,6 @@ def main(argv: list[str] | None = None) -> int:
                 raise InputError("--state-file", "only applies to --mode shared")
             _check_state_file(Path(args.state_file).expanduser())
         key, generated = _presenter_key(args, _is_loopback(args.host))
-        tty = _open_terminal() if generated else None
-        if generated and tty is None:
-            raise InputError("--presenter-key", "a generated key can only be shown on a terminal and there is "
-                                                "none; give the key with --presenter-key-file FILE or "
-                                                "SPURDYN_PRESENTER_KEY")
         from dashboard.app import serve
         from dashboard.export import read_dashboard_comments
         from presets.loader import DEFAULT_PRESET
@@ -180,6 +175,15 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"WARNING: binding to {args.host}: anyone who can reach this address can view and CONTROL "
                       f"the dashboard (there is no authentication). Prefer 127.0.0.1 behind an authenticating "
                       f"proxy.", file=sys.stderr)
+        tty = _open_terminal() if generated else None
+        if generated and tty is None:
+            from dashboard.app import port_is_free
+
+            if not port_is_free(args.host, args.port):  # the more basic problem first
+                raise InputError("--port", f"{args.port} is already in use on {args.host}; choose another port")
+            raise InputError("--presenter-key", "a generated key can only be shown on a terminal and there is "
+                                                "none; give the key with --presenter-key-file FILE or "
+                                                "SPURDYN_PRESENTER_KEY")
         dash = serve(host=args.host, port=args.port, preset=preset, speed=speed, animation=not args.no_animation,
                      extra_presets=extra, view=view, mode=args.mode, presenter_key=key,
                      max_clients=args.max_clients, state_file=args.state_file, workers=args.workers,

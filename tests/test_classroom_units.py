@@ -278,8 +278,8 @@ def test_state_store_atomic_debounced_roundtrip(tmp_path):
     assert store.load() is None
     path.write_text('{"version": 99, "state": {}}')
     assert store.load() is None
-    from solver.validation import InputError
-    with pytest.raises(InputError):
+    from dashboard.classroom.state_store import StateFileError
+    with pytest.raises(StateFileError, match="speed"):
         settings_from_state(dict(settings_to_state(s), speed=float("nan")), Settings)
 
 
