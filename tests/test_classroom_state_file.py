@@ -18,7 +18,7 @@ import viser_client as vc  # noqa: E402
 
 from dashboard.classroom.state_store import (StateFileError, StateStore, settings_from_state,  # noqa: E402
                                              settings_to_state)
-from dashboard.controls import Settings  # noqa: E402
+from dashboard.settings import Settings  # noqa: E402
 
 GOOD = Settings(preset="cnh-28-43", torque_Nm=300.0, damping_ratio=0.02, speed=1.3, errors_enabled=True,
                 tolerance_um=(8.0, 9.5), seed=42, smoothing=False)
