@@ -5,7 +5,6 @@ documented in presets/README.md). Unknown fields and malformed TOML are errors.
 """
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 from solver.case import Case
@@ -49,10 +48,9 @@ def file_exists(path: Path) -> bool:
 
 def case_from_toml_text(text: str, *, source: str = "<string>") -> Case:
     """Parse and validate TOML text (the dashboard's import path)."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise InputError("PRESET", f"is not valid TOML ({source}): {err}") from None
+    from solver.textfile import parse_toml
+
+    data = parse_toml(text, "PRESET", source)
     if "dimensionless" in data:
         raise InputError("dimensionless", f"table found in {source}: that is a dimensionless model, not a physical "
                          "preset (load it with solver.load.load_model)")
@@ -65,8 +63,7 @@ def case_from_toml_text(text: str, *, source: str = "<string>") -> Case:
 def load_case(name_or_path: str | Path) -> Case:
     """The validated Case of a preset name (`python -m solver presets`) or a TOML file path."""
     path = preset_path(name_or_path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as err:
-        raise InputError("PRESET", f"cannot be read ({path}): {err}") from None
+    from solver.textfile import read_input_text
+
+    text = read_input_text(path, "PRESET")
     return case_from_toml_text(text, source=str(path))

@@ -6,7 +6,6 @@ table). Anything else is a physical preset (gear data, torque, damping, toleranc
 """
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 from .model import Model
@@ -14,16 +13,10 @@ from .validation import InputError, in_range
 
 
 def read_toml(path: Path) -> dict:
-    """Parse a TOML file; a missing file or a syntax error is an InputError naming the file."""
-    try:
-        with open(path, "rb") as f:
-            return tomllib.load(f)
-    except FileNotFoundError:
-        raise InputError("MODEL", f"file not found: {path}") from None
-    except tomllib.TOMLDecodeError as err:
-        raise InputError("MODEL", f"is not valid TOML ({path}): {err}") from None
-    except OSError as err:
-        raise InputError("MODEL", f"cannot be read ({path}): {err}") from None
+    """Parse a TOML file; a missing, special, oversized, non-UTF-8 or invalid file is an InputError naming it."""
+    from .textfile import parse_toml, read_input_text
+
+    return parse_toml(read_input_text(path, "MODEL"), "MODEL", str(path))
 
 
 def load_model(spec: str, *, torque_Nm: float | None = None, damping_ratio: float | None = None,
