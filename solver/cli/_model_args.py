@@ -35,6 +35,51 @@ def model_from_args(args):
     return model
 
 
+MAX_STEPS_PER_PERIOD = 2_000_000  # why: simulate's record holds >= 64 mesh periods at 17 B a step and its tables
+# ~10 doubles a step: ~4 GB at this bound. The exact dead zone needs 329 at Ω = 0.05; the paper's tanh smoothing
+# (α·2b ≈ 3.1e4) 1.9e6 at Ω = 0.1, so it is refused below Ω ≈ 0.1 (it ran out of memory there anyway, issue 10)
+
+
+def check_steps(model, speeds, speed_flag: str) -> None:
+    """InputError (naming --smoothing or the speed flag, with the allowed range) when a speed needs more
+    integration steps per mesh period than MAX_STEPS_PER_PERIOD: a tiny speed, a huge smoothing α·2b; otherwise
+    the solver's tables alone would not fit in memory (a MemoryError traceback)."""
+    import numpy as np
+
+    from ..options import DEFAULT_OPTIONS, steps_per_period
+
+    speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
+    n = steps_per_period(model, speeds, DEFAULT_OPTIONS)
+    if int(n.max()) <= MAX_STEPS_PER_PERIOD:
+        return
+    worst = float(speeds[int(np.argmax(n))])
+    if model.smoothing is not None and steps_per_period(model.replace(smoothing=None), worst,
+                                                       DEFAULT_OPTIONS)[0] <= MAX_STEPS_PER_PERIOD:
+        hi = _largest(lambda a: steps_per_period(model.replace(smoothing=a), worst, DEFAULT_OPTIONS)[0],
+                      model.smoothing)
+        raise InputError("--smoothing", f"must be at most {hi:.3g} at Ω = {worst:g} (it needs "
+                         f"{int(n.max()):.3g} integration steps per mesh period, at most {MAX_STEPS_PER_PERIOD:.0e} "
+                         f"allowed), got {model.smoothing:g}")
+    lo = 1.0 / _largest(lambda inv: steps_per_period(model, 1.0 / inv, DEFAULT_OPTIONS)[0], 1.0 / worst)
+    raise InputError(speed_flag, f"must be at least {lo:.3g} for this model (Ω = {worst:g} needs "
+                     f"{int(n.max()):.3g} integration steps per mesh period, at most {MAX_STEPS_PER_PERIOD:.0e} "
+                     f"allowed)")
+
+
+def _largest(steps, upper: float) -> float:
+    """The largest x in (0, upper] with steps(x) <= MAX_STEPS_PER_PERIOD (steps grows with x), by bisection."""
+    lo, hi = 0.0, upper
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if steps(mid) <= MAX_STEPS_PER_PERIOD:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo <= 1e-6 * hi:
+            break
+    return lo
+
+
 def csv_text(header: list[str], rows) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
@@ -45,7 +90,7 @@ def csv_text(header: list[str], rows) -> str:
 
 
 def check_output_paths(args) -> None:
-    for flag in ("json", "csv"):
-        path = getattr(args, flag)
-        if path is not None and not str(path).strip():
-            raise InputError(f"--{flag}", "must be a file path, got an empty string")
+    """Before any work: every output path can be written (solver/cli/outputs.py)."""
+    from .outputs import check_outputs
+
+    check_outputs((f"--{flag}", getattr(args, flag)) for flag in ("json", "csv"))

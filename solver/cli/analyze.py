@@ -39,7 +39,9 @@ def run(args) -> int:
     from ..sweep import sweep
     from ..validation import InputError, in_range, integer
     from .common import write_json
+    from .outputs import check_output, write_all
 
+    check_output("--json", args.json)
     lo = in_range("--from", args.speed_from, lo=0.0, lo_open=True)
     hi = in_range("--to", args.speed_to, lo=0.0, lo_open=True)
     if hi <= lo:
@@ -63,8 +65,7 @@ def run(args) -> int:
     out["zero_one_agreement"] = an.agreement()
     out["model"] = model.to_dict()
     out["elapsed_s"] = time.perf_counter() - t0
-    if args.json:
-        write_json(args.json, out)
+    write_all([("--json", args.json, lambda p: write_json(p, out))])
     counts = {r: an.regime.count(r) for r in sorted(set(an.regime))}
     print(f"{n} speeds {lo:g}..{hi:g} {args.direction}: chaotic {100 * an.chaotic_share():.1f}% "
           f"(0-1 test agrees at {100 * an.agreement():.0f}%), regimes {counts}, "

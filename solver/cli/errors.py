@@ -113,7 +113,9 @@ def run(args) -> int:
     from ..errors.generate import generate_errors
     from ..validation import InputError, integer
     from .common import write_json
+    from .outputs import check_output, write_all
 
+    check_output("--json", args.json)
     case = load_case(args.preset)
     seed = args.seed if args.seed is not None else getattr(case, "seed", 0)
     if seed is None or seed < 0:
@@ -128,8 +130,7 @@ def run(args) -> int:
     out["tolerance_m"] = [[t.involute_tolerance_m, t.relief_tolerance_m] for t in tol]
     if count > 1:
         out["statistics"] = statistics(sets)
-    if args.json:
-        write_json(args.json, out)
+    write_all([("--json", args.json, lambda p: write_json(p, out))])
     print(f"seed {seed}: hunting cycle {es.hunting_cycles} mesh cycles, composite error rms {es.rms_m * 1e6:.3f} um "
           f"(mean {es.mean_m * 1e6:.3f}, std {es.std_m * 1e6:.3f}), {100 * es.spectrum.mesh_fraction():.1f}% of "
           f"its AC energy at mesh harmonics")

@@ -56,7 +56,9 @@ def run(args) -> int:
     from ..errors.montecarlo import monte_carlo
     from ..validation import InputError, in_range, integer
     from .common import write_json
+    from .outputs import check_output, write_all
 
+    check_output("--json", args.json)
     n = integer("--realizations", args.realizations, lo=1, hi=1_000_000)
     lo = in_range("--from", args.speed_from, lo=0.0, lo_open=True)
     hi = in_range("--to", args.speed_to, lo=0.0, lo_open=True)
@@ -99,8 +101,7 @@ def run(args) -> int:
     out["reference_without_errors"] = reference(base, speeds, directions)
     out.update(preset=args.preset, elapsed_s=elapsed,
                tolerance_m=[[t.involute_tolerance_m, t.relief_tolerance_m] for t in tol])
-    if args.json:
-        write_json(args.json, out)
+    write_all([("--json", args.json, lambda p: write_json(p, out))])
     rms = res.rms_m
     print(f"{n} realisations x {len(directions)} direction(s) x {points} speeds in {elapsed:.1f} s")
     print(f"composite error rms: mean {rms.mean() * 1e3:.4f} mm, std {rms.std() * 1e3:.2e} mm")

@@ -1,8 +1,9 @@
 """`python -m solver simulate MODEL --speed 1.2 [--json OUT] [--csv OUT]`: the steady response at one speed."""
 from __future__ import annotations
 
-from ._model_args import add_model_arguments, check_output_paths, csv_text, model_from_args
+from ._model_args import add_model_arguments, check_output_paths, check_steps, csv_text, model_from_args
 from .common import write_atomic, write_json
+from .outputs import write_all
 
 NAME = "simulate"
 HELP = "steady response at one speed: time history, Poincaré samples, max/min/rms, period, spectrum"
@@ -24,13 +25,15 @@ def run(args) -> int:
     check_output_paths(args)
     speed = check_speed(args.speed, "--speed")
     model = model_from_args(args)
+    check_steps(model, speed, "--speed")
     res = simulate(model, speed)
-    if args.json:
-        write_json(args.json, {**res.to_dict(), "model": model.to_dict()})
-    if args.csv:
+
+    def csv_out(path):
         rows = zip(res.tau.tolist(), res.x.tolist(), res.dx.tolist(), res.z.tolist(), res.error.tolist(),
                    res.contact.astype(int).tolist())
-        write_atomic(args.csv, csv_text(["tau", "x", "dx", "z", "error", "contact"], rows))
+        write_atomic(path, csv_text(["tau", "x", "dx", "z", "error", "contact"], rows))
+    write_all([("--json", args.json, lambda p: write_json(p, {**res.to_dict(), "model": model.to_dict()})),
+               ("--csv", args.csv, csv_out)])
     period = res.period if res.period else "none"
     print(f"speed {res.speed:g}: {res.status}, period {period}, max {res.max:.6g}, min {res.min:.6g}, "
           f"rms {res.rms:.6g}, contact [drive free backside] = {res.contact_fraction.round(4).tolist()}")

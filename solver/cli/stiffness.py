@@ -32,13 +32,17 @@ def run(args) -> int:
 
     from ..validation import InputError
     from .common import write_atomic, write_json
+    from .outputs import check_outputs, write_all
+
+    check_outputs([("--paper-table", args.paper_table), ("--json", args.json)])
 
     if args.paper_table:
         from ..gears.paper_table import paper_table_markdown
 
-        write_atomic(args.paper_table, paper_table_markdown())
-        print(f"wrote {args.paper_table}")
+        table = paper_table_markdown()
         if args.json is None:
+            write_all([("--paper-table", args.paper_table, lambda p: write_atomic(p, table))])
+            print(f"wrote {args.paper_table}")
             return 0
     case = load_case(args.preset or DEFAULT_PRESET)
     changes = {}
@@ -63,8 +67,10 @@ def run(args) -> int:
     out = st.to_dict()
     out["preset"] = case.name
     out["geometry"] = case.pair.summary()
-    if args.json:
-        write_json(args.json, out)
+    write_all([("--paper-table", args.paper_table, lambda p: write_atomic(p, table)),  # None: skipped
+               ("--json", args.json, lambda p: write_json(p, out))])
+    if args.paper_table:
+        print(f"wrote {args.paper_table}")
     print(f"{case.name}: T = {st.torque_Nm:g} N m, k_mean = {st.k_mean:.4g} N/m (min {st.k_min:.4g}, max "
           f"{st.k_max:.4g}, pp {st.k_pp:.4g}), STE_pp = {st.ste_pp * 1e6:.3g} um, omega_n = {st.omega_n:.4g} rad/s "
           f"(pitch-diameter convention {st.omega_n_pitch:.4g}), eps_alpha = {st.contact_ratio:.4f}, "

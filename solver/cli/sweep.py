@@ -5,8 +5,9 @@ import sys
 
 import numpy as np
 
-from ._model_args import add_model_arguments, check_output_paths, csv_text, model_from_args
+from ._model_args import add_model_arguments, check_output_paths, check_steps, csv_text, model_from_args
 from .common import write_atomic, write_json
+from .outputs import write_all
 
 NAME = "sweep"
 HELP = "speed sweep with continuation (forward or backward): max/min/rms, Poincaré points, period per speed"
@@ -31,10 +32,10 @@ def run(args) -> int:
     check_output_paths(args)
     speeds = speed_grid(args.start, args.stop, args.points)
     model = model_from_args(args)
+    check_steps(model, speeds, "--from" if speeds[0] <= speeds[-1] else "--to")
     res = sweep(model, speeds, args.direction)
-    if args.json:
-        write_json(args.json, {**res.to_dict(), "model": model.to_dict()})
-    if args.csv:
+
+    def csv_out(path):
         width = res.poincare.shape[1]
         header = (["speed", "max", "min", "rms", "period", "transient_periods", "status", "contact_drive",
                    "contact_free", "contact_backside"] + [f"poincare_{k}" for k in range(width)])
@@ -44,7 +45,9 @@ def run(args) -> int:
             rows.append([float(res.speed[i]), float(res.max[i]), float(res.min[i]), float(res.rms[i]),
                          int(res.period[i]) or None, int(res.transient_periods[i]), str(res.status[i]),
                          *[float(c) for c in res.contact_fraction[i]], *pts])
-        write_atomic(args.csv, csv_text(header, rows))
+        write_atomic(path, csv_text(header, rows))
+    write_all([("--json", args.json, lambda p: write_json(p, {**res.to_dict(), "model": model.to_dict()})),
+               ("--csv", args.csv, csv_out)])
     n_per = int((res.period > 0).sum())
     n_div = int((res.status == "diverged").sum())
     peak = f"{np.nanmax(res.max):.6g}" if n_div < res.speed.size else "none (all diverged)"
