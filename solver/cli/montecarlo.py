@@ -29,6 +29,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--damping", type=float, help="damping ratio override")
     p.add_argument("--workers", type=int, help="local processes (default: all cores; 1: in this process)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run the sweeps on this Dask scheduler")
+    p.add_argument("--connect-timeout-s", type=float, default=10.0, metavar="S",
+                   help="--scheduler: time allowed to connect and get the scheduler's answer (default 10 s)")
     p.add_argument("--full-spectrum", action="store_true",
                    help="excite with the whole hunting-cycle spectrum, not only the mesh harmonics (slow)")
     p.add_argument("--json", metavar="OUT", help="write the results as JSON")
@@ -63,6 +65,12 @@ def run(args) -> int:
     lo = in_range("--from", args.speed_from, lo=0.0, lo_open=True)
     hi = in_range("--to", args.speed_to, lo=0.0, lo_open=True)
     points = integer("--points", args.speed_points, lo=1, hi=100_000)
+    scheduler = None
+    if args.scheduler is not None:
+        from .scheduler_check import check_scheduler
+
+        timeout_s = in_range("--connect-timeout-s", args.connect_timeout_s, lo=0.1, hi=600.0, unit="s")
+        scheduler = check_scheduler(args.scheduler, timeout_s)
     case = load_case(args.preset)
     changes = {k: v for k, v in (("torque_Nm", args.torque), ("damping_ratio", args.damping)) if v is not None}
     if changes:
@@ -91,8 +99,12 @@ def run(args) -> int:
     t0 = time.perf_counter()
     try:
         res = monte_carlo(base, lambda s: generate_errors(pair, tol, s, options=opts), realizations=n, seed=seed,
-                          speeds=speeds, directions=directions, workers=args.workers, scheduler=args.scheduler,
+                          speeds=speeds, directions=directions, workers=args.workers, scheduler=scheduler,
                           full_spectrum=args.full_spectrum, progress=progress)
+    except OSError as err:
+        if scheduler is None:
+            raise
+        raise InputError("--scheduler", f"lost the scheduler at {scheduler}: {err}") from None
     finally:
         if bar is not None:
             bar.close()

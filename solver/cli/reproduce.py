@@ -20,10 +20,26 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
+def _check_out_dir(out: str) -> None:
+    """Before minutes of computing: --out is a folder (or can be made) where files can be written."""
+    from pathlib import Path
+
+    from ..validation import InputError
+    from .outputs import check_output
+
+    if not str(out).strip():
+        raise InputError("--out", "must be a folder, got an empty string")
+    path = Path(out)
+    if path.exists() and not path.is_dir():
+        raise InputError("--out", f"must be a folder, got a file: {str(out)[:200]}")
+    check_output("--out", path / "report.json")
+
+
 def run(args) -> int:
     from reports.compute import Settings
     from reports.paper import build_report
 
+    _check_out_dir(args.out)
     settings = Settings.quick() if args.quick else Settings()
     out = build_report(args.out, settings=settings, progress=not args.no_progress)
     skipped = [k for k, v in out["results"].items() if isinstance(v, dict) and "skipped" in v]
