@@ -6,7 +6,6 @@ among the bundled presets (`presets.preset_path`).
 """
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 from presets import preset_names, preset_path
@@ -39,10 +38,9 @@ def file_exists(path: Path) -> bool:
 
 def case_from_toml_text(text: str, *, source: str = "<string>") -> Case:
     """Parse and validate TOML text (the dashboard's import path)."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise InputError("PRESET", f"is not valid TOML ({source}): {err}") from None
+    from .textfile import parse_toml
+
+    data = parse_toml(text, "PRESET", source)
     if "dimensionless" in data:
         raise InputError("dimensionless", f"table found in {source}: that is a dimensionless model, not a physical "
                          "preset (load it with solver.model_source.load_model)")
@@ -55,8 +53,7 @@ def case_from_toml_text(text: str, *, source: str = "<string>") -> Case:
 def load_case(name_or_path: str | Path) -> Case:
     """The validated Case of a preset name (`python -m solver presets`) or a TOML file path."""
     path = case_file(name_or_path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as err:
-        raise InputError("PRESET", f"cannot be read ({path}): {err}") from None
+    from .textfile import read_input_text
+
+    text = read_input_text(path, "PRESET")
     return case_from_toml_text(text, source=str(path))

@@ -11,6 +11,7 @@ hand-over list and Release for the presenter. Nothing of the key is ever sent to
 """
 from __future__ import annotations
 
+import sys
 import threading
 from typing import Callable
 
@@ -19,6 +20,7 @@ from ..plain_text import plain
 from .access import PresenterLock
 from .client_limit import ClientLimiter
 from .guard import GuiGuard, send_to_client, set_disabled_for
+from .remote import remote_source
 
 KEY_LABEL, UNLOCK_LABEL = "Presenter key", "Unlock"
 HANDOVER_LABEL, HANDOVER_BUTTON, RELEASE_BUTTON = "Hand control to", "Hand over", "Release control"
@@ -148,7 +150,8 @@ class _Panel:
     def _unlock(self, event) -> None:
         attempt = str(self.key.value)
         self.key.value = ""  # cleared at once, whatever the outcome
-        ok, message = self.room.lock.try_unlock(self.client.client_id, attempt)
+        source = remote_source(self.room.server, self.client.client_id)  # the lock-out counts per address
+        ok, message = self.room.lock.try_unlock(self.client.client_id, attempt, source=source)
         if not ok:
             self._say(message)
         # on success the lock's listener calls show_role()
@@ -217,18 +220,20 @@ def build_shared(server, session, *, presenter_key: str | None, limiter: ClientL
     room = SharedRoom(server, session, lock=lock, limiter=limiter, refuse_close_s=refuse_close_s)
     store = None
     if state_file:
-        from solver.validation import InputError
-
         from ..settings import Settings
-        from .state_store import StateStore, settings_from_state, settings_to_state
+        from .state_store import StateFileError, StateStore, settings_from_state, settings_to_state
 
-        store = StateStore(state_file)
-        saved = store.load()
-        if saved is not None:
-            try:
-                session.apply_settings(settings_from_state(saved, Settings))
-            except (InputError, TypeError, ValueError) as err:
-                session.report_input_error(f"state file {state_file} not used: {err}")
+        store = StateStore(state_file, on_error=session.report_input_error)  # a failed write, once
+        try:
+            saved = store.read()
+            settings = None if saved is None else settings_from_state(saved, Settings, session.library.names())
+        except StateFileError as err:  # one line in the terminal and the page; the defaults
+            text = f"state file {state_file} not used: it {err}; starting from the defaults"
+            print(f"warning: {text}", file=sys.stderr, flush=True)
+            session.report_input_error(text)
+        else:
+            if settings is not None:
+                session.apply_settings(settings)
         session.on_settings = lambda s: store.save_soon(settings_to_state(s))
     if lock is not None:
         session.set_presenter_text("control: nobody yet (the presenter enters the key in the Presenter panel)")

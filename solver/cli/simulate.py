@@ -4,7 +4,8 @@ from __future__ import annotations
 import sys
 
 from ..fileio import write_atomic, write_json
-from ._model_args import add_model_arguments, check_output_paths, csv_text, model_from_args
+from ._model_args import add_model_arguments, check_output_paths, check_steps, csv_text, model_from_args
+from .outputs import write_all
 
 NAME = "simulate"
 HELP = "steady response at one speed: time history, Poincaré samples, max/min/rms, period, spectrum"
@@ -27,13 +28,15 @@ def run(args) -> int:
     check_output_paths(args)
     speed = check_speed(args.speed, "--speed")
     model = model_from_args(args)
+    check_steps(model, speed, "--speed")
     res = simulate(model, speed)
-    if args.json:
-        write_json(args.json, {**res.to_dict(), "model": model.to_dict()})
-    if args.csv:
+
+    def csv_out(path):
         rows = zip(res.tau.tolist(), res.x.tolist(), res.dx.tolist(), res.z.tolist(), res.error.tolist(),
                    res.contact.astype(int).tolist())
-        write_atomic(args.csv, csv_text(["tau", "x", "dx", "z", "error", "contact"], rows))
+        write_atomic(path, csv_text(["tau", "x", "dx", "z", "error", "contact"], rows))
+    write_all([("--json", args.json, lambda p: write_json(p, {**res.to_dict(), "model": model.to_dict()})),
+               ("--csv", args.csv, csv_out)])
     if res.status == "diverged":  # a result, not an input error: the files hold it, exit code 0 (docs/solver.md)
         print(f"warning: {res.message}", file=sys.stderr)
         return 0
