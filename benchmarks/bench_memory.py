@@ -88,22 +88,36 @@ def run_export(clicks: int = 30, server_args: tuple = ("--no-animation",)) -> di
         time.sleep(SETTLE_S)
         rss_start = server.rss_mb()
         c = _connect(loop, server.url)
+        time.sleep(SETTLE_S)
+        rss_connected = server.rss_mb()
         button = c.find(HTML_LABEL).uuid
 
         async def burst():
             for _ in range(clicks):
                 await c.click(button)
-        loop.run(burst())
+        loop.run(burst())  # the attack: every click at once
         _wait_quiet_downloads(loop, c)
         time.sleep(SETTLE_S)
-        rss_downloaded = server.rss_mb()
+        rss_burst = server.rss_mb()
+        files_burst = loop.call(lambda: c.downloads_started)
+        for _ in range(clicks):  # the same number of clicks, each waited for: as many files as clicks
+            n = loop.call(lambda: c.downloads_started)
+            loop.run(c.click(button))
+            if not loop.wait(lambda: c.downloads_started > n and c.downloads_complete(), 60):
+                raise RuntimeError("an export click got no file")
+        time.sleep(SETTLE_S)
+        rss_sequential = server.rss_mb()
         files = loop.call(lambda: c.downloads_started)
         loop.run(c.close())
         time.sleep(SETTLE_S)
         rss_left = server.rss_mb()
-        return dict(scenario="export", clicks=clicks, files_received=files, rss_start_mb=round(rss_start, 1),
-                    rss_after_downloads_mb=round(rss_downloaded, 1), rss_after_leave_mb=round(rss_left, 1),
-                    growth_mb=round(max(rss_downloaded, rss_left) - rss_start, 1),
+        samples = [("start", rss_start), ("connected", rss_connected), (f"{clicks} clicks at once", rss_burst),
+                   (f"{clicks} clicks one by one", rss_sequential), ("client left", rss_left)]
+        return dict(scenario="export", clicks=clicks, files_from_burst=files_burst,
+                    files_from_sequential=files - files_burst,
+                    samples_mb=[(k, round(v, 1)) for k, v in samples],
+                    growth_mb=round(max(v for _, v in samples) - rss_start, 1),
+                    growth_after_first_file_mb=round(max(rss_sequential, rss_left) - rss_burst, 1),
                     server_log_errors=server.log_errors()[:10])
     finally:
         loop.close()
@@ -135,7 +149,7 @@ def run_churn(rounds: int = 8, clients: int = 3, moves: int = 3, server_args: tu
         rss = [v for _, v in samples]
         return dict(scenario="churn", rounds=rounds, clients_per_round=clients, moves=moves,
                     samples_mb=[(k, round(v, 1)) for k, v in samples],
-                    growth_mb=round(max(rss) - rss[0], 1), server_log_errors=server.log_errors()[:10])
+                    growth_mb=round(max(rss) - rss[0], 1), growth_after_round_1_mb=round(max(rss[1:]) - rss[1], 1), server_log_errors=server.log_errors()[:10])
     finally:
         loop.close()
         server.stop()

@@ -137,13 +137,19 @@ class ExportMixin:
         raise ValueError(kind)
 
     def _export(self, kind: str, client) -> None:
+        """Built and sent on the export thread, one export at a time, at most one per client (export_gate.py)."""
+        if client is None:
+            return
+        from .export_gate import GATE
+
+        GATE.submit(client.client_id, client, lambda: self._export_now(kind, client))
+
+    def _export_now(self, kind: str, client) -> None:
         try:
             files = self.export_files(kind)
         except Exception as exc:  # an export must never take the server down
             self.status.set(error=f"export failed: {exc}")
             self._show_status()
-            return
-        if client is None:
             return
         for filename, content in files:
             client.send_file_download(filename, content, save_immediately=True)

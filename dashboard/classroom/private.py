@@ -64,6 +64,18 @@ class PrivateSessions:
             self.limiter.release(cid)
             with self._lock:
                 self.freed += 1
+            _give_back_memory()
+
+
+def _give_back_memory() -> None:
+    """A sandbox's GUI, scene and results are garbage now, some in reference cycles (handlers that close over
+    the Session): collect them, then return the freed pages (dashboard/memory.py; issue 10, item 6)."""
+    import gc
+
+    from ..memory import release_free_memory
+
+    gc.collect()
+    release_free_memory()
 
     @property
     def count(self) -> int:
