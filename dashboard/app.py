@@ -18,7 +18,7 @@ from solver.validation import InputError
 
 from .session import Lanes, Session  # noqa: F401  (Session is re-exported: dashboard.app.Session)
 from .session_state import CaseLibrary
-from .worker import SolverWorker
+from .worker import POINT_CACHE_BYTES, SWEEP_CACHE_BYTES, SolverWorker
 
 
 class Dashboard:
@@ -81,9 +81,10 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
     lanes: list[SolverWorker] = []
 
     def lanes_factory(on_point, on_sweep) -> Lanes:
-        point = SolverWorker(on_point, warmup="dashboard.jobs:warmup", time_limit_s=time_limit_s, name="point")
+        point = SolverWorker(on_point, warmup="dashboard.jobs:warmup", time_limit_s=time_limit_s, name="point",
+                             cache_bytes=POINT_CACHE_BYTES)
         sweep = SolverWorker(on_sweep, warmup="dashboard.jobs:warmup", time_limit_s=time_limit_s, name="sweep",
-                             cache_entries=16)
+                             cache_entries=16, cache_bytes=SWEEP_CACHE_BYTES)
         lanes.extend([point.start(), sweep.start()])
         return Lanes(point, sweep)
 

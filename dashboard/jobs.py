@@ -62,6 +62,22 @@ class SweepBundle:
     warnings: list[str] = field(default_factory=list)
 
 
+def is_heavy(fn: str, request) -> bool:
+    """A job's predicted cost class (issue 10, 9b): True for the kinds that take minutes and gigabytes.
+
+    Named assumption: the tanh smoothing (Eq. 6) is the only such kind today. Its sub-step is set so the kink of
+    width 1/(α·2b) takes a few steps (solver/options.py): at the paper's α = 1e8 /m that is 10⁴–10⁶ steps a mesh
+    period against ~10² without it, so a point solve runs 50–120 s and records 100–900 MB, and a sweep is worse.
+    Everything else (exact dead zone) is a cheap job of a second or less.
+    """
+    spec = getattr(request, "spec", None)
+    if spec is None:
+        return False
+    if isinstance(spec, Model):
+        return spec.smoothing is not None
+    return getattr(spec, "smoothing_alpha_per_m", None) is not None
+
+
 def _model_key(spec):
     return spec if isinstance(spec, Model) else ("case", _case_text(spec))
 

@@ -12,6 +12,12 @@ Protocol (parent ↔ child over one ``multiprocessing.Pipe``):
                      ("partial", gen, result)    a coarse result of a job that refines progressively
                      ("result", gen, result, seconds) | ("cancelled", gen) | ("error", gen, kind, message)
 
+Every job sent gets exactly one of result / cancelled / error (or its process dies): a job still waiting in the
+child's mailbox when a newer job or a cancel replaces it is answered "cancelled" by the listener. So the parent
+knows which job the child is on (the oldest unanswered one) and since when: the time limit is measured on that
+job, however many newer requests were sent behind it (issue 10, 9b: a hung point solve was cancelled, the next
+client's job was sent to the same stuck process, and each send restarted the clock, so it was never killed).
+
 The child keeps only the newest job (a listener thread overwrites a one-slot mailbox), so requests sent while it
 is busy coalesce: stale ones are dropped without being run. A job that takes ``ctx.should_stop`` (a sweep) stops
 as soon as a newer generation arrives. Results of stale jobs are still delivered (flagged ``stale``) so the parent
@@ -89,10 +95,13 @@ def _child_main(conn, warmup: str | None) -> None:  # pragma: no cover - runs in
             except (EOFError, OSError):
                 os._exit(0)  # the parent is gone: nothing left to serve
             with cond:
+                dropped = mailbox["job"] if msg[0] in ("job", "cancel") else None
                 if msg[0] == "job":
                     mailbox["job"], mailbox["latest"] = msg, msg[1]
                 elif msg[0] == "cancel":
                     mailbox["job"], mailbox["latest"] = None, msg[1]
+                if dropped is not None:  # never started: answered, so the parent's count of open jobs holds
+                    send(("cancelled", dropped[1]))
                 elif msg[0] == "stop":
                     os._exit(0)
                 cond.notify()
@@ -132,12 +141,49 @@ def _child_main(conn, warmup: str | None) -> None:  # pragma: no cover - runs in
         send(("result", gen, result, time.perf_counter() - t1))
 
 
-class ResultCache:
-    """A small thread-safe LRU map: returning to an earlier setting is instant."""
+# Result caches by bytes (issue 10, 9b). Measured on the default preset: a plain point solve is 0.3 MB, a sweep
+# bundle 0.03 MB, so these hold hundreds; a smoothing solve (≈ 620 MB at Ω = 1, α = 1e8 /m) is never cached.
+POINT_CACHE_BYTES = 128 << 20
+SWEEP_CACHE_BYTES = 32 << 20
 
-    def __init__(self, max_entries: int = 64):
+
+def result_nbytes(value, _depth: int = 0) -> int:
+    """The bytes of the arrays in a result (ndarrays, bytes/str, in dataclasses, lists, tuples, dicts): what a
+    cached result costs; the Python object overhead around them is small beside it (a point solve: ~100 B of
+    scalars, ~10⁵–10⁸ B of arrays)."""
+    import numpy as np
+
+    if isinstance(value, np.ndarray):
+        return int(value.nbytes)
+    if isinstance(value, (bytes, bytearray, str)):
+        return len(value)
+    if _depth > 8 or value is None or isinstance(value, (int, float, bool, complex)):
+        return 0
+    if isinstance(value, dict):
+        return sum(result_nbytes(v, _depth + 1) for v in value.values())
+    if isinstance(value, (list, tuple, set, frozenset)):
+        return sum(result_nbytes(v, _depth + 1) for v in value)
+    fields = getattr(value, "__dataclass_fields__", None)
+    if fields is not None:
+        return sum(result_nbytes(getattr(value, f, None), _depth + 1) for f in fields)
+    d = getattr(value, "__dict__", None)
+    return sum(result_nbytes(v, _depth + 1) for v in d.values()) if isinstance(d, dict) else 0
+
+
+class ResultCache:
+    """A small thread-safe LRU map: returning to an earlier setting is instant.
+
+    Bounded by count and, with ``max_bytes``, by the bytes of the cached results (:func:`result_nbytes`): a
+    smoothing point solve is 100–900 MB, so a bound by count alone let 64 entries hold gigabytes (issue 10, 9b).
+    A result larger than the whole budget is not cached.
+    """
+
+    def __init__(self, max_entries: int = 64, max_bytes: int | None = None):
         self.max_entries = max_entries
+        self.max_bytes = max_bytes
         self._data: collections.OrderedDict = collections.OrderedDict()
+        self._sizes: dict = {}
+        self.nbytes = 0
         self._lock = threading.Lock()
         self.hits = self.misses = 0
 
@@ -153,11 +199,19 @@ class ResultCache:
     def put(self, key: Hashable, value) -> None:
         if key is None:
             return
+        size = result_nbytes(value) if self.max_bytes is not None else 0
         with self._lock:
+            if key in self._data:
+                self.nbytes -= self._sizes.pop(key, 0)
+                del self._data[key]
+            if self.max_bytes is not None and size > self.max_bytes:
+                return
             self._data[key] = value
-            self._data.move_to_end(key)
-            while len(self._data) > self.max_entries:
-                self._data.popitem(last=False)
+            self._sizes[key] = size
+            self.nbytes += size
+            while len(self._data) > self.max_entries or (self.max_bytes is not None and self.nbytes > self.max_bytes):
+                old, _ = self._data.popitem(last=False)
+                self.nbytes -= self._sizes.pop(old, 0)
 
     def __len__(self) -> int:
         return len(self._data)
@@ -176,17 +230,19 @@ class SolverWorker:
     """
 
     def __init__(self, on_event: Callable[[Event], None], *, warmup: str | None = None, cache_entries: int = 64,
-                 time_limit_s: float | None = None, name: str = "solver"):
+                 time_limit_s: float | None = None, name: str = "solver", cache_bytes: int | None = None):
         self._handler = on_event
         self.warmup = warmup
-        self.cache = ResultCache(cache_entries)
+        self.cache = ResultCache(cache_entries, cache_bytes)
         self.time_limit_s = time_limit_s
         self.name = name
         self._ctx = mp.get_context("spawn")
         self._lock = threading.RLock()
         self._gen = 0
         self._keys: dict[int, Hashable] = {}
-        self._running: tuple[int, float] | None = None  # (gen, start time) of the job the child is on, as far as known
+        # gen -> since when the child is on it (send time until the job before it is answered); oldest first.
+        # The first is the job the child is on, the others wait in its mailbox (newest wins there).
+        self._open: collections.OrderedDict = collections.OrderedDict()
         self._last_job: tuple | None = None  # (gen, fn, request) of the newest job not yet finished
         self._unsent: tuple | None = None  # a job message submitted while no process was there: sent by start()
         self._retried_gen = 0
@@ -257,7 +313,7 @@ class SolverWorker:
             proc, conn = self._proc, self._conn
             self._proc = self._conn = None
             failed = self._running  # (gen, start) of the job the child was on, or None
-            self._running = None
+            self._open.clear()  # the process is gone: nothing is open in it any more
             self.ready.clear()  # a scheduler must not hand this worker a job until the new process is ready
             self.restarts += 1
         if proc is not None and proc.is_alive():
@@ -289,6 +345,17 @@ class SolverWorker:
     @property
     def latest_gen(self) -> int:
         return self._gen
+
+    @property
+    def _running(self) -> tuple[int, float] | None:
+        """(gen, since) of the job the child is on, None when it is idle."""
+        with self._lock:
+            return next(iter(self._open.items()), None)
+
+    @property
+    def busy(self) -> bool:
+        """The child has a job that was not answered yet (a cancel does not stop a point solve: it runs on)."""
+        return bool(self._open)
 
     def submit(self, fn: str, request: Any, key: Hashable = None) -> int:
         """Ask for ``fn(request)``; it supersedes every earlier request. Returns its generation number.
@@ -329,7 +396,8 @@ class SolverWorker:
         try:
             conn.send(msg)
             if msg[0] == "job":
-                self._running = (msg[1], time.monotonic())
+                with self._lock:
+                    self._open[msg[1]] = time.monotonic()
         except (OSError, ValueError, BrokenPipeError):
             pass  # the reader thread sees the dead child and restarts it
 
@@ -371,8 +439,11 @@ class SolverWorker:
 
     def _finish(self, gen: int) -> None:
         with self._lock:
-            if self._running is not None and self._running[0] == gen:
-                self._running = None
+            was_current = next(iter(self._open), None) == gen
+            self._open.pop(gen, None)
+            if was_current and self._open:  # the child starts the next job it holds now: its clock starts now
+                nxt = next(iter(self._open))
+                self._open[nxt] = max(self._open[nxt], time.monotonic())
             if self._last_job is not None and self._last_job[0] == gen:
                 self._last_job = None  # done: a later crash of the idle process has nothing to retry
             for g in [g for g in self._keys if g < gen - 256]:
@@ -383,5 +454,8 @@ class SolverWorker:
             time.sleep(0.2)
             running = self._running
             if running is not None and time.monotonic() - running[1] > self.time_limit_s:
-                self.restart(f"solver job exceeded the time limit of {self.time_limit_s:g} s and was stopped",
-                             kind="timeout")
+                try:
+                    self.restart(f"solver job exceeded the time limit of {self.time_limit_s:g} s and was stopped",
+                                 kind="timeout")
+                except Exception:  # the watchdog must outlive a failed restart, or nothing is ever killed again
+                    traceback.print_exc()

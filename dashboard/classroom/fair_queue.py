@@ -7,6 +7,10 @@
   construction (clients × lanes slots). A client's slots are dropped when it leaves.
 * :class:`ScheduledLane`: what a Session sees: the ``SolverWorker`` interface (``submit``, ``cancel``,
   ``latest_gen``, ``cache``, ``restarts``, ``close``), backed by the scheduler.
+* Cost lanes (issue 10, 9b): a lane may be given a second scheduler for expensive jobs (``heavy=(scheduler,
+  is_heavy)``). A job whose predicted cost is heavy (a smoothing solve: 50–120 s, GBs) goes there, all others to
+  the lane's own scheduler, so a heavy kind occupies at most the heavy scheduler's executors and a cheap job of
+  another client always finds a process that is not stuck behind one.
 
 No viser here. The pool's executors are ``dashboard.worker.SolverWorker`` in the server, fakes in unit tests.
 """
@@ -67,13 +71,18 @@ class FairScheduler:
         self.executors = [make_executor(lambda ev, i=i: self.executor_event(i, ev)) for i in range(n_executors)]
 
     # --- lanes ---
-    def lane(self, client, name: str, handler: Callable, cache=None) -> "ScheduledLane":
+    def lane(self, client, name: str, handler: Callable, cache=None, heavy=None) -> "ScheduledLane":
+        """A client's lane; ``heavy=(scheduler, is_heavy(fn, request) -> bool)`` routes heavy jobs there."""
+        lane = ScheduledLane(self, client, name, handler, cache, heavy=heavy)
+        for sched in lane.schedulers:
+            sched._register(lane)
+        return lane
+
+    def _register(self, lane: "ScheduledLane") -> None:
         with self._lock:
-            lane = ScheduledLane(self, client, name, handler, cache)
-            self._lanes[(client, name)] = lane
-            if client not in self._order:
-                self._order.append(client)
-            return lane
+            self._lanes[(lane.client, lane.name)] = lane
+            if lane.client not in self._order:
+                self._order.append(lane.client)
 
     def drop_client(self, client) -> None:
         """Forget a client: its pending jobs go, its running jobs are cancelled and their results discarded."""
@@ -206,7 +215,10 @@ class FairScheduler:
         ex = self.executors[i]
         ready = getattr(ex, "ready", None)
         alive = getattr(ex, "_conn", True) is not None  # SolverWorker.restart reports before it starts anew
-        return self._running[i] is None and alive and (ready is None or ready.is_set())
+        # A cancelled job the child is still on (a point solve does not stop): a job sent now would wait behind
+        # it, unseen, up to the time limit (issue 10, 9b). The executor is free once that job is answered.
+        idle = not getattr(ex, "busy", False)
+        return self._running[i] is None and alive and idle and (ready is None or ready.is_set())
 
     # --- executor → lane ---
     def executor_event(self, index: int, ev) -> None:
@@ -216,10 +228,15 @@ class FairScheduler:
             return
         with self._lock:
             r = self._running[index]
+        answered = ev.kind in ("result", "error", "cancelled", "restarted")
         if r is None:
+            if answered:  # a cancelled job answered: its executor is idle now
+                self._dispatch()
             return
         job, gen = r
         if gen != ev.gen and ev.kind != "restarted":
+            if answered:
+                self._dispatch()
             return  # an older job of this executor (cancelled earlier): already accounted for
         finished = ev.kind in ("result", "error", "cancelled")
         if ev.kind == "restarted" and not ev.retrying:  # SolverWorker retries a crash once, never a hang
@@ -257,10 +274,12 @@ class FairScheduler:
 class ScheduledLane:
     """A per-client lane with the ``SolverWorker`` interface, backed by a :class:`FairScheduler`."""
 
-    def __init__(self, scheduler: FairScheduler, client, name: str, handler: Callable, cache=None):
+    def __init__(self, scheduler: FairScheduler, client, name: str, handler: Callable, cache=None, heavy=None):
         from ..worker import ResultCache
 
         self._sched, self.client, self.name, self._handler = scheduler, client, name, handler
+        self._heavy_sched, self._is_heavy = heavy if heavy is not None else (None, None)
+        self.schedulers = [scheduler] + ([self._heavy_sched] if self._heavy_sched is not None else [])
         self.cache = cache if cache is not None else ResultCache(16)
         self._gen = 0
         self._keys: dict[int, Hashable] = {}
@@ -285,17 +304,28 @@ class ScheduledLane:
                 del self._keys[g]
         hit = self.cache.get(key) if key is not None else None
         if hit is not None:
-            self._sched._withdraw(self.client, self.name, below_gen=gen)
+            for sched in self.schedulers:
+                sched._withdraw(self.client, self.name, below_gen=gen)
             self._handler(Event("result", gen=gen, result=hit, cached=True, key=key))
             return gen
-        self._sched._enqueue(Job(self.client, self.name, gen, fn, request, key, self._sched._clock()))
+        target = self._route(fn, request)
+        for sched in self.schedulers:  # the older job may wait or run in the other cost lane
+            if sched is not target:
+                sched._withdraw(self.client, self.name, below_gen=gen)
+        target._enqueue(Job(self.client, self.name, gen, fn, request, key, target._clock()))
         return gen
+
+    def _route(self, fn: str, request) -> FairScheduler:
+        if self._heavy_sched is not None and self._is_heavy(fn, request):
+            return self._heavy_sched
+        return self._sched
 
     def cancel(self) -> int:
         with self._lock:
             self._gen += 1
             gen = self._gen
-        self._sched._withdraw(self.client, self.name, below_gen=gen)
+        for sched in self.schedulers:
+            sched._withdraw(self.client, self.name, below_gen=gen)
         return gen
 
     def close(self) -> None:

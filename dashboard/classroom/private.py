@@ -66,17 +66,6 @@ class PrivateSessions:
                 self.freed += 1
             _give_back_memory()
 
-
-def _give_back_memory() -> None:
-    """A sandbox's GUI, scene and results are garbage now, some in reference cycles (handlers that close over
-    the Session): collect them, then return the freed pages (dashboard/memory.py; issue 10, item 6)."""
-    import gc
-
-    from ..memory import release_free_memory
-
-    gc.collect()
-    release_free_memory()
-
     @property
     def count(self) -> int:
         return len(self.sessions)
@@ -87,3 +76,14 @@ def _give_back_memory() -> None:
             self.sessions.clear()
         for cid, s in items:
             self._free(cid, s)
+
+
+def _give_back_memory() -> None:
+    """A sandbox's GUI, scene and results are garbage now, some in reference cycles (handlers that close over
+    the Session): collect them, then return the freed pages (dashboard/memory.py; issue 10, item 6)."""
+    import gc
+
+    from ..memory import release_free_memory
+
+    gc.collect()
+    release_free_memory()

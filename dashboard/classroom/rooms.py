@@ -273,12 +273,14 @@ def build_shared(server, session, *, presenter_key: str | None, limiter: ClientL
 
 def build_private(server, *, library, preset: str, speed: float, animation: bool, view, workers: int,
                   time_limit_s: float, limiter: ClientLimiter, refuse_close_s: float, fit: Callable) -> PrivateRoom:
-    """The private mode: two fair schedulers (point solves, sweeps) of ``workers`` solver processes each, and
-    one Session per admitted browser built on its ``client.gui``/``client.scene``."""
+    """The private mode: two fair schedulers (point solves, sweeps) of ``workers`` solver processes each, a third
+    of one process for the heavy kinds (smoothing solves and sweeps, :func:`dashboard.jobs.is_heavy`) of both
+    lanes, and one Session per admitted browser built on its ``client.gui``/``client.scene``."""
     import itertools
 
     from ..session import Lanes, Session
-    from ..worker import ResultCache, SolverWorker
+    from ..jobs import is_heavy
+    from ..worker import POINT_CACHE_BYTES, SWEEP_CACHE_BYTES, ResultCache, SolverWorker
     from .fair_queue import FairScheduler
 
     counter = itertools.count(1)
@@ -290,14 +292,17 @@ def build_private(server, *, library, preset: str, speed: float, animation: bool
         return make
 
     points, sweeps = FairScheduler(workers, executor("point")), FairScheduler(workers, executor("sweep"))
-    point_cache, sweep_cache = ResultCache(512), ResultCache(64)  # shared by all sandboxes: same input, same result
+    heavy = FairScheduler(1, executor("heavy"))  # the heavy kinds never hold more than this one process
+    # Shared by all sandboxes (same input, same result), bounded by the bytes of the results they hold.
+    point_cache = ResultCache(512, max_bytes=POINT_CACHE_BYTES)
+    sweep_cache = ResultCache(64, max_bytes=SWEEP_CACHE_BYTES)
 
     def make_session(client):
         cid = client.client_id
 
         def lanes_factory(on_point, on_sweep):
-            return Lanes(points.lane(cid, "point", on_point, cache=point_cache),
-                         sweeps.lane(cid, "sweep", on_sweep, cache=sweep_cache))
+            return Lanes(points.lane(cid, "point", on_point, cache=point_cache, heavy=(heavy, is_heavy)),
+                         sweeps.lane(cid, "sweep", on_sweep, cache=sweep_cache, heavy=(heavy, is_heavy)))
         session = Session(gui=client.gui, scene=client.scene, atomic=client.atomic, library=library, preset=preset,
                           speed=speed, lanes_factory=lanes_factory, animation=animation, view=view,
                           flush=client.flush)
@@ -307,7 +312,8 @@ def build_private(server, *, library, preset: str, speed: float, animation: bool
     def drop(cid) -> None:
         points.drop_client(cid)
         sweeps.drop_client(cid)
+        heavy.drop_client(cid)
 
     room = PrivateRoom(server, make_session, limiter=limiter, drop_client=drop, refuse_close_s=refuse_close_s)
-    room.schedulers = (points, sweeps)
+    room.schedulers = (points, sweeps, heavy)
     return room
