@@ -6,9 +6,9 @@
     python benchmarks/bench_memory.py --only churn --rounds 8 --clients 3
 
 export: one shared-mode server, one raw websocket client (tests/viser_client.py) that clicks "Figures (HTML)"
-``--clicks`` times as fast as it can send (no wait between clicks: the attack), then waits until every file that
-the server sends has arrived and leaves. RSS (VmRSS of the server process) at the start, after the downloads,
-after the client left.
+``--clicks`` times as fast as it can send (no wait between clicks: the attack) and waits until every file the
+server sends has arrived; then the same number of clicks one by one, each waited for (as many files as clicks);
+then leaves. RSS (VmRSS of the server process) at the start, after connecting, after each part, after leaving.
 
 churn: one private-mode server; ``--rounds`` rounds of ``--clients`` clients that connect, wait for their first
 plot, move their own speed slider to ``--moves`` speeds new to the run (each waited for), click the HTML export
