@@ -94,4 +94,14 @@ class ExportGate:
                     traceback.print_exc()
 
 
+def warm_up() -> None:
+    """Load what the first HTML export needs (plotly's HTML writer: ~100 modules, ~14 MB) at server start, so
+    the memory an export adds is the same for the first and the hundredth (a one-time cost, paid up front)."""
+    from . import figures as F
+    from .export import figures_html
+
+    figures_html([("warm-up", F.empty("warm-up"))])
+    release_free_memory()
+
+
 GATE = ExportGate()  # one per server process: every Session (shared or private) exports through it

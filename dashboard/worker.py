@@ -142,9 +142,10 @@ def _child_main(conn, warmup: str | None) -> None:  # pragma: no cover - runs in
 
 
 # Result caches by bytes (issue 10, 9b). Measured on the default preset: a plain point solve is 0.3 MB, a sweep
-# bundle 0.03 MB, so these hold hundreds; a smoothing solve (≈ 620 MB at Ω = 1, α = 1e8 /m) is never cached.
-POINT_CACHE_BYTES = 128 << 20
-SWEEP_CACHE_BYTES = 32 << 20
+# bundle 0.03 MB, so these hold ~100 and ~500; a smoothing solve (≈ 620 MB at Ω = 1, α = 1e8 /m) is never
+# cached. Together they are most of what a long-running server may keep (issue 10, item 6: flat within 50 MB).
+POINT_CACHE_BYTES = 32 << 20
+SWEEP_CACHE_BYTES = 16 << 20
 
 
 def result_nbytes(value, _depth: int = 0) -> int:
