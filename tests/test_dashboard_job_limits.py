@@ -18,7 +18,19 @@ from dashboard.jobs import PointRequest, SweepRequest, is_heavy
 from dashboard.worker import Event, ResultCache, SolverWorker, result_nbytes
 from solver.model import Model
 
-PROBES = "tests.test_dashboard_worker"  # echo_after / hang, run in the spawned child by name
+PROBES = "tests.test_dashboard_worker"  # echo_after, run in the spawned child by name
+HERE = __name__
+
+
+def hang_announced(request, ctx):
+    ctx.progress(0, 1)  # "started": the test sends more only once the child is on this job
+    time.sleep(3600)
+
+
+def sleep_announced(request, ctx):
+    ctx.progress(0, 1)
+    time.sleep(request["sleep_s"])
+    return request["value"]
 
 
 class Recorder:
@@ -58,8 +70,9 @@ def test_hung_job_is_killed_and_reported_while_newer_requests_keep_arriving():
     try:
         assert w.ready.wait(60)
         hung_pid = w.pid
-        t0 = time.monotonic()
-        g_hang = w.submit(f"{PROBES}:hang", None)
+        g_hang = w.submit(f"{HERE}:hang_announced", None)
+        rec.wait(lambda e: e.kind == "progress" and e.gen == g_hang, timeout=60)  # on a loaded machine: seconds
+        t0 = time.monotonic()  # the limit counts from the send; from here it is at most limit_s away
         stop = threading.Event()
         last = {}
 
@@ -87,13 +100,13 @@ def test_a_job_dropped_unstarted_is_answered():
     w = SolverWorker(rec, name="answers").start()
     try:
         assert w.ready.wait(60)
-        g1 = w.submit(f"{PROBES}:echo_after", {"sleep_s": 0.6, "value": 1})
-        time.sleep(0.2)  # g1 running
+        g1 = w.submit(f"{HERE}:sleep_announced", {"sleep_s": 0.6, "value": 1})
+        rec.wait(lambda e: e.kind == "progress" and e.gen == g1, timeout=60)  # g1 running
         g2 = w.submit(f"{PROBES}:echo_after", {"sleep_s": 0.0, "value": 2})  # waits in the mailbox
         g3 = w.submit(f"{PROBES}:echo_after", {"sleep_s": 0.0, "value": 3})  # replaces g2 there
         assert rec.wait(lambda e: e.gen == g2, timeout=10).kind == "cancelled"
         assert rec.wait(lambda e: e.gen == g3 and e.kind == "result", timeout=10).result == 3
-        assert any(e.gen == g1 and e.kind == "result" for _, e in rec.all)
+        assert [e.kind for _, e in rec.all if e.gen == g1 and e.kind != "progress"] == ["result"]
         assert not w.busy
     finally:
         w.close()
