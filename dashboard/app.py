@@ -19,7 +19,7 @@ from solver.validation import InputError
 
 from .case_library import CaseLibrary
 from .session import Lanes, Session
-from .worker import SolverWorker
+from .worker import POINT_CACHE_BYTES, SWEEP_CACHE_BYTES, SolverWorker
 
 
 class Dashboard:
@@ -73,6 +73,12 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
     Raises:
         InputError: the preset cannot be loaded, or the port is busy (viser would silently take the next one).
     """
+    from .memory import map_large_blocks
+
+    map_large_blocks()  # freed multi-MB blocks go back to the OS (issue 10, item 6; dashboard/memory.py)
+    from .export_gate import warm_up
+
+    warm_up()
     library = CaseLibrary(extra_presets or {})
     library.load(preset)  # fail before binding anything
     if not port_is_free(host, port):
@@ -80,9 +86,10 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
     lanes: list[SolverWorker] = []
 
     def lanes_factory(on_point, on_sweep) -> Lanes:
-        point = SolverWorker(on_point, warmup="dashboard.jobs:warmup", time_limit_s=time_limit_s, name="point")
+        point = SolverWorker(on_point, warmup="dashboard.jobs:warmup", time_limit_s=time_limit_s, name="point",
+                             cache_bytes=POINT_CACHE_BYTES)
         sweep = SolverWorker(on_sweep, warmup="dashboard.jobs:warmup", time_limit_s=time_limit_s, name="sweep",
-                             cache_entries=16)
+                             cache_entries=16, cache_bytes=SWEEP_CACHE_BYTES)
         lanes.extend([point.start(), sweep.start()])
         return Lanes(point, sweep)
 

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from solver.validation import InputError, in_range
 
 from .case_library import CaseLibrary
+from .export_gate import GATE
 from .jobs import PointRequest, SweepRequest
 from .panels.controls import ControlsPanel
 from .panels.exports import ExportsPanel, ExportSnapshot, export_files
@@ -373,15 +374,24 @@ class Session:
         self.controls.error_info.content = error_source_text(self.state.case)
 
     def _export(self, kind: str, client) -> None:
+        """The snapshot is taken here, in order with the state; the file is built and sent on the one export
+        thread, at most one export per client at a time (dashboard/export_gate.py bounds the memory)."""
         st = self.state
         snap = ExportSnapshot(st.case, st.settings, st.point_result, list(st.sweep_runs), self.plots.figures())
+        GATE.submit(client.client_id, client, lambda: self._send_export(kind, snap, client))
+
+    def _send_export(self, kind: str, snap: ExportSnapshot, client) -> None:
         try:
             files = export_files(kind, snap)
         except Exception as exc:  # an export must never take the server down
-            self.status.set(error=f"export failed: {exc}")
+            self.status_error(f"export failed: {exc}")
             return
         for filename, content in files:
             client.send_file_download(filename, content, save_immediately=True)
+
+    def status_error(self, text: str) -> None:
+        """An error to show from another thread."""
+        self.inbox.post(self.status.set, error=text)
 
     def close(self) -> None:
         self.gears.stop()
