@@ -21,6 +21,7 @@ MAX_LINE_POINTS = 1000
 MAX_MARKERS = 2000
 FORWARD, BACKWARD = "#1f5fa8", "#e0731a"
 DRIVE, FREE, BACK = "#2a9d4a", "#e9b500", "#d62728"
+CHAOS = "#7b2fbe"  # its own class in the bifurcation diagram (solver.analysis.sweep_analysis: λ₁ and K)
 _FONT = dict(size=11, family="Inter, Arial, sans-serif")
 
 
@@ -269,16 +270,25 @@ def _sweep_style(result, reference: bool):
 def amplitude_frequency(sweeps, *, current_speed: float | None = None, refining: bool = False) -> Fig:
     """max and min of x̄ against Ω; forward/backward in two colours; the no-error reference dotted.
 
+    Speeds the model cannot stand behind (unbounded growth, beyond validity: solver.analysis.validity) are not
+    data: left out of the lines and the autorange, drawn as marks at the plot's top edge, and named.
+
     Args:
         sweeps: iterable of (label, SweepResult, is_reference) with is_reference True for the run without errors.
         current_speed: where the marker goes (the speed slider).
     """
+    from .sweep_marks import valid_mask, mark_invalid
+
     sweeps = list(sweeps)
     fig = Fig().band(-0.5, 0.5, opacity=0.15)
+    ys = []
     for label, res, ref in sweeps:
         color, dash, alpha = _sweep_style(res, ref)
         speed = _f32(res.speed)
+        ok = valid_mask(res)
         for name, y in (("max", res.max), ("min", res.min)):
+            y = np.where(ok, np.asarray(y, float), np.nan)  # a gap, not a line through the invalid speeds
+            ys.append(y)
             fig.add_trace(_scatter(speed, y, mode="lines+markers" if len(speed) < 40 else "lines",
                                      name=f"{label} (max, min)", opacity=alpha, legendgroup=label,
                                      showlegend=name == "max", line=dict(color=color, width=1.5, dash=dash),
@@ -286,30 +296,37 @@ def amplitude_frequency(sweeps, *, current_speed: float | None = None, refining:
     _marker(fig, current_speed)
     _layout(fig, title="Amplitude–frequency" + (" (refining…)" if refining else ""),
             xaxis="Ω = ω_mesh / ω_n", yaxis="max, min of x̄", legend_rows=2 if len(sweeps) > 2 else 1)
-    ys = [np.asarray(r.max, float) for _, r, _ in sweeps] + [np.asarray(r.min, float) for _, r, _ in sweeps]
-    if ys:
-        fig.update_layout(yaxis=dict(range=_range(np.concatenate(ys), include=(0.5,))))
+    yr = _range(np.concatenate(ys), include=(0.5,)) if ys else None
+    if yr:
+        fig.update_layout(yaxis=dict(range=yr))
+    mark_invalid(fig, sweeps, yr)
     return fig
 
 
 # Kahraman & Singh's regimes (solver.analysis.regimes), coloured as the 3D contact highlights: drive contact
 # green, contact loss yellow, backside impact red. The direction is the marker shape.
 REGIME_STYLE = {"no_impact": ("no impact", DRIVE), "single_sided_impact": ("single-sided impact", FREE),
-                "double_sided_impact": ("double-sided impact", BACK), "unknown": ("diverged", "#7f8c9d")}
+                "double_sided_impact": ("double-sided impact", BACK), "chaotic": ("chaotic (λ₁ > 0)", CHAOS),
+                "unknown": ("diverged", "#7f8c9d")}
 DIRECTION_SYMBOL = {"forward": "circle", "backward": "diamond-open"}
 
 
 def bifurcation(sweeps, *, current_speed: float | None = None, refining: bool = False) -> Fig:
-    """Poincaré points of x̄ against Ω (one column per speed), coloured by impact regime; forward dots,
-    backward open diamonds."""
-    from solver.analysis.regimes import classify_sweep
+    """Poincaré points of x̄ against Ω (one column per speed), coloured by regime (impact class, or chaotic where
+    the sweep carries the chaos analysis: dashboard.jobs.ClassifiedSweep); forward dots, backward open diamonds.
+    Invalid speeds (unbounded, beyond validity) are marks at the top edge, outside the autorange."""
+    from .sweep_marks import mark_invalid, regime_labels, valid_mask
 
     fig = Fig()
     items = [s for s in sweeps if not s[2]] or list(sweeps)  # the with-error runs; reference only if alone
     budget = max(1, MAX_MARKERS // max(1, len(items)))
+    shown = []
     for label, res, ref in items:
         xs, ys, rows = _bifurcation_points(res, budget)
-        regimes = np.array(classify_sweep(res.contact_fraction))[rows] if rows.size else np.array([], dtype=str)
+        keep = valid_mask(res)[rows] if rows.size else np.zeros(0, bool)
+        xs, ys, rows = xs[keep], ys[keep], rows[keep]
+        shown.append(ys)
+        regimes = np.array(regime_labels(res))[rows] if rows.size else np.array([], dtype=str)
         symbol = DIRECTION_SYMBOL["forward" if str(res.direction).startswith("f") else "backward"]
         for regime, (name, color) in REGIME_STYLE.items():
             pick = regimes == regime
@@ -319,6 +336,10 @@ def bifurcation(sweeps, *, current_speed: float | None = None, refining: bool = 
     _marker(fig, current_speed)
     _layout(fig, title="Bifurcation diagram (Poincaré points, by regime)" + (" (refining…)" if refining else ""),
             xaxis="Ω = ω_mesh / ω_n", yaxis="x̄ at t = k·T_mesh", legend_rows=2)
+    yr = _range(np.concatenate(shown), include=(0.5,)) if shown else None
+    if yr:
+        fig.update_layout(yaxis=dict(range=yr))
+    mark_invalid(fig, items, yr)
     return fig
 
 
@@ -362,20 +383,12 @@ def payload_bytes(fig: Fig) -> int:
     return len(fig.to_json().encode())
 
 
-def notable_speeds(sweeps, max_items: int = 8) -> list[tuple[str, float]]:
-    """Speeds worth a look from the first with-error sweep: the largest amplitude and where the period changes."""
-    items = [s for s in sweeps if not s[2]] or list(sweeps)
-    if not items:
-        return []
-    label, res, _ = items[0]
-    speed, mx = np.asarray(res.speed, float), np.asarray(res.max, float)
-    out = []
-    if len(mx) and np.isfinite(mx).any():
-        i = int(np.nanargmax(mx))
-        out.append((f"largest amplitude ({label})", float(speed[i])))
-    period = np.asarray(res.period)
-    for i in np.flatnonzero(np.diff(period) != 0)[: max_items - 1]:
-        p = int(period[i + 1])
-        what = "not periodic" if p == 0 else f"period {p}T"
-        out.append((f"{what} begins", float(speed[i + 1])))
-    return out
+def notable_speeds(sweeps, max_items: int = 24) -> list[tuple[str, float]]:
+    """(what, Ω) of the notable speeds (solver.analysis.notable: jumps, contact-loss and backside edges, period
+    changes, chaotic bands, unbounded ranges), formatted for the picker."""
+    from solver.analysis.notable import notable_speeds as find
+
+    from .sweep_marks import chaotic_flags
+
+    sweeps = list(sweeps)
+    return [(n.what, n.speed) for n in find(sweeps, chaotic_flags(sweeps), max_items=max_items)]

@@ -85,6 +85,13 @@ def simulate(model: Model, speed: float, *, initial_state=None, options: SolverO
         sv = max(float(np.abs(rpv).max()), 1e-3 * sx * speed)
         p = int(minimal_period(rpx, rpv, nrec + 1, ne, options.max_period, PERIOD_TOL, sx, sv)) or p
     status, message = status_text(code, p, int(nt), cap, options.max_period, ne)
+    if not p:  # the growth-rate test (solver/analysis/validity.py): a growing envelope with λ∞ > 0 is unbounded
+        from .analysis.validity import UNBOUNDED, envelope_grows, large_amplitude_growth
+
+        if envelope_grows(rpx) and (lam := large_amplitude_growth(model, speed, options=options)) > 0:
+            status, message = UNBOUNDED, (f"the response grows without bound (parametric instability of the mesh "
+                                          f"stiffness, growth {lam:.3g} per mesh period at large amplitude): "
+                                          "outside the model's validity")
     h = float(par[3])
     start = nt * n  # the record starts nt mesh periods after τ = 0 (steps counted from there)
     tau = (start + np.arange(nrec * n)) * h

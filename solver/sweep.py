@@ -108,6 +108,18 @@ def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOp
     m = int(used.max()) + 1 if used.size else 0
     status = np.array(["diverged" if o["status"][i] == DIVERGED else "periodic" if o["period"][i] else "not_periodic"
                        for i in range(n)], dtype=str)
+    # the growth-rate test (solver/analysis/validity.py): unbounded growth and beyond-validity amplitude are
+    # flagged, and an unbounded speed's numbers are not data (NaN, as the kernel does for an overflow)
+    from .analysis.validity import OK, UNBOUNDED, verdicts
+
+    verdict, _ = verdicts(model, sp, status, o["max"], o["min"], o["px"])
+    status = status.astype("<U16")
+    for i, vd in enumerate(verdict):
+        if vd != OK and status[i] != "diverged":
+            status[i] = vd
+            if vd == UNBOUNDED:
+                o["max"][i] = o["min"][i] = o["rms"][i] = np.nan
+                o["px"][i] = o["pv"][i] = np.nan
     return SweepResult(speed=sp, direction=direction, max=o["max"], min=o["min"], rms=o["rms"],
                        poincare=o["px"][:, :m].copy(), poincare_dx=o["pv"][:, :m].copy(), period=o["period"],
                        contact_fraction=o["cf"], transient_periods=o["trans"], status=status, final_state=o["final"],

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..model import Model
+from ..validation import InputError
 from .lyapunov import CHAOS_THRESHOLD, lyapunov_exponents
 from .maps import mesh_map, section_state, section_x_bar
 from .periods import period_label, periods_of_sweep
@@ -131,7 +132,10 @@ def analyze_sweep(model: Model, sweep, *, iterations: int = 500, zero_one: bool 
             step = mesh_map(model, s, options=options, cycle=ne > 1)
             for _ in range(int(math.ceil(transient / ne)) * ne):
                 states[i] = step(states[i])[0]
-            res = lyapunov_exponents(step, states[i], iterations=steps, both=False)
+            try:
+                res = lyapunov_exponents(step, states[i], iterations=steps, both=False)
+            except InputError:  # the orbit left the finite numbers (an unbounded speed): no exponent
+                continue
             if not res.diverged:
                 lam[i], err[i] = res.largest, res.standard_error
                 halves[i] = (res.first_half, res.second_half)
