@@ -49,6 +49,9 @@ class PointResult:
     solve_seconds: float
     warnings: list[str] = field(default_factory=list)
     model: Model | None = None
+    lyapunov: float = float("nan")  # λ₁ per mesh period of the attractor (dashboard.chaos.point_chaos)
+    lyapunov_error: float = float("nan")
+    zero_one: float = float("nan")  # the 0-1 test's K
 
 
 @dataclass
@@ -114,9 +117,19 @@ def point(req: PointRequest, ctx=None) -> PointResult:
 
     model, t_model = model_of(req.spec)
     t0 = time.perf_counter()
+    from .chaos import point_chaos
+
     resp = simulate(model, float(req.speed))
+    lam, err, k = point_chaos(model, resp) if resp.status != "unbounded" else (float("nan"),) * 3
     return PointResult(resp, model.scale, model.load, t_model, time.perf_counter() - t0, response_warnings(resp),
-                       model)
+                       model, lam, err, k)
+
+
+def section(req, ctx=None):
+    """A dense Poincaré section (dashboard.chaos.SectionRequest) with progress, cancellable."""
+    from .chaos import dense_section
+
+    return dense_section(req, ctx)
 
 
 def _levels(req: SweepRequest) -> list[int]:
@@ -163,6 +176,13 @@ def sweep(req: SweepRequest, ctx) -> SweepBundle:
                 if bad and not is_ref:
                     warnings.append(f"{d}: {bad} of {n} speeds not periodic")
         final = level == len(levels) - 1
+        if final:  # the chaotic class, on the final pass and the with-error runs only (cost: dashboard/chaos.py)
+            from .chaos import classify
+
+            stop = ctx.should_stop if ctx is not None else None
+            runs = [(lab, classify(model, res, should_stop=stop) if not ref else res, ref) for lab, res, ref in runs]
+            if stop is not None and stop():
+                raise Cancelled()
         bundle = SweepBundle(runs, level, final, time.perf_counter() - t0, warnings)
         if not final and ctx is not None:
             ctx.partial(bundle)

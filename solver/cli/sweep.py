@@ -13,7 +13,7 @@ HELP = "speed sweep with continuation (forward or backward): max/min/rms, Poinca
 DESCRIPTION = (HELP + ". Each speed starts from the previous one's final state, the first from the static "
                "equilibrium. JSON keys: speed, direction, max, min, rms (of x̄ = x/2b), poincare (list per speed of "
                "x̄ samples), poincare_dx, period (int or null), contact_fraction ([drive, free, backside] per "
-               "speed), transient_periods, status, final_state, steps_per_period, model. CSV: one row per speed.")
+               "speed), transient_periods, status (periodic, not_periodic, unbounded, diverged or beyond_validity), invalid_ranges, final_state, steps_per_period, model. CSV: one row per speed.")
 
 
 def add_arguments(p) -> None:
@@ -33,7 +33,11 @@ def run(args) -> int:
     model = model_from_args(args)
     res = sweep(model, speeds, args.direction)
     if args.json:
-        write_json(args.json, {**res.to_dict(), "model": model.to_dict()})
+        from ..analysis.validity import sweep_spans
+
+        # status per speed says unbounded / beyond_validity; the ranges in plain words (solver/analysis/validity.py)
+        write_json(args.json, {**res.to_dict(), "invalid_ranges": [sp.to_dict() for sp in sweep_spans(res)],
+                               "model": model.to_dict()})
     if args.csv:
         width = res.poincare.shape[1]
         header = (["speed", "max", "min", "rms", "period", "transient_periods", "status", "contact_drive",
@@ -46,11 +50,12 @@ def run(args) -> int:
                          *[float(c) for c in res.contact_fraction[i]], *pts])
         write_atomic(args.csv, csv_text(header, rows))
     n_per = int((res.period > 0).sum())
-    n_div = int((res.status == "diverged").sum())
+    bad = np.isin(res.status, ("diverged", "unbounded"))
+    n_div = int(bad.sum())
     peak = f"{np.nanmax(res.max):.6g}" if n_div < res.speed.size else "none (all diverged)"
     print(f"{res.speed.size} speeds {res.direction} from {res.speed[0]:g} to {res.speed[-1]:g}: {n_per} periodic, "
           f"max x̄ over the sweep {peak}")
     if n_div:
         print(f"warning: the response grows without bound at {n_div} speed(s): "
-              f"{', '.join(f'{s:g}' for s in res.speed[res.status == 'diverged'])}", file=sys.stderr)
+              f"{', '.join(f'{s:g}' for s in res.speed[bad])}", file=sys.stderr)
     return 0

@@ -1,0 +1,67 @@
+"""The chaotic class, the λ₁ / K badge, the dense section and the notable speeds (issue 12 items 4 and 6)."""
+import json
+
+import numpy as np
+import pytest
+
+import dashboard.figures as F
+from dashboard import jobs
+from dashboard.chaos import SectionRequest, chaos_badge
+from presets.loader import load_case
+
+
+@pytest.fixture(scope="module")
+def chaos():
+    case = load_case("cnh-28-43-chaos")
+    return case, jobs.sweep(jobs.SweepRequest(case, 1.0, 1.5, 40, reference=False), None)
+
+
+def test_chaotic_class_in_the_bifurcation_diagram(chaos):
+    _, bundle = chaos
+    names = [t["name"] for t in json.loads(F.bifurcation(bundle.runs).to_json())["data"]]
+    assert any("chaotic" in n for n in names)
+
+
+def test_point_badge_says_chaotic_with_positive_lambda(chaos):
+    case, _ = chaos
+    p = jobs.point(jobs.PointRequest(case, 1.25))
+    assert p.lyapunov > 0.01 and p.zero_one > 0.9
+    assert chaos_badge(p).startswith("chaotic: λ₁ = +")
+    q = jobs.point(jobs.PointRequest(load_case("cnh-28-43"), 1.0))
+    assert q.lyapunov < 0 and chaos_badge(q).startswith("regular")
+
+
+def test_dense_section_has_the_requested_points_and_reports_progress(chaos):
+    case, _ = chaos
+    p = jobs.point(jobs.PointRequest(case, 1.25))
+    seen = []
+
+    class Ctx:
+        def should_stop(self):
+            return False
+
+        def progress(self, done, total):
+            seen.append((done, total))
+
+    s = jobs.section(SectionRequest(case, 1.25, tuple(p.response.final_state), 2000), Ctx())
+    assert s.x_bar.shape == (2000,) and np.all(np.isfinite(s.x_bar))
+    assert len(np.unique(np.round(s.x_bar, 6))) > 1000  # a cloud, not a few periodic points
+    assert seen and seen[-1][1] == 2000
+
+
+def test_notable_speeds_name_jumps_and_the_chaotic_band(chaos):
+    _, bundle = chaos
+    whats = [w for w, _ in F.notable_speeds(bundle.runs)]
+    assert any(w.startswith("chaotic band begins") for w in whats)
+    assert any(w.startswith("jump-") for w in whats)
+
+
+def test_notable_speeds_of_the_default_case_go_beyond_the_largest_amplitude():
+    from solver.sweep import sweep
+
+    m = load_case("cnh-28-43").to_model()
+    sp = np.linspace(0.5, 2.5, 120)
+    runs = [("forward", sweep(m, sp, "forward"), False), ("backward", sweep(m, sp, "backward"), False)]
+    whats = " | ".join(w for w, _ in F.notable_speeds(runs))
+    assert "jump-up (forward)" in whats and "jump-down (backward)" in whats
+    assert "contact loss begins" in whats
