@@ -2,7 +2,7 @@
 (thousands of points, as the paper's Figs. 9–10), all computed in the solver lane (dashboard.jobs).
 
 Cost (benchmarks/bench_chaos.py): the analysis iterates the mesh-period map `CHAOS_ITERATIONS` times per speed in
-Python, ~60–80× a 120-speed sweep; so it runs on the final pass only (never the coarse one), on the with-error
+Python, ~30–80× a 120-speed sweep; so it runs on the final pass only (never the coarse one), on the with-error
 runs only, and stops when the sweep is superseded.
 """
 from __future__ import annotations
@@ -22,8 +22,9 @@ from solver.validation import InputError
 # Mesh periods per speed for λ₁ and K: with 300 the standard error of a periodic λ₁ is ~1/300 and the 0-1 test
 # has 300 samples (≥ 100 needed); the chaotic band of cnh-28-43-chaos is found with it as with 500.
 CHAOS_ITERATIONS = 300
-# The point solve's badge: more periods (one speed only), the orbit from the response's final state.
-BADGE_ITERATIONS = 1000
+# The point solve's badge, from the response's final state: 300 periods cost ~10 ms warm, 5× the solve itself (1000
+# cost 27 ms and slowed the point lane under the classroom load test); λ₁ of a periodic orbit is ≤ −0.02 ≫ 1/300.
+BADGE_ITERATIONS = 300
 # A dense section: this many mesh periods after the response's final state (the paper's Figs. 9–10 show a few
 # thousand points).
 SECTION_POINTS = 5000
