@@ -32,21 +32,24 @@ SECTION_POINTS = 5000
 
 @dataclass(frozen=True, eq=False)
 class ClassifiedSweep(SweepResult):
-    """A SweepResult with its chaos analysis per speed (NaN where not computed: flagged or stopped speeds)."""
+    """A SweepResult with its chaos analysis per speed (NaN where not computed: flagged or stopped speeds); the
+    export writes the three arrays with the sweep (JSON null for NaN)."""
 
+    _KINDS = {**SweepResult._KINDS, "lyapunov": "a", "zero_one": "a", "chaotic": "ia"}
     lyapunov: np.ndarray = field(default=None)
     zero_one: np.ndarray = field(default=None)
     chaotic: np.ndarray = field(default=None)
 
 
-def classify(model, res: SweepResult, *, should_stop=None, iterations: int = CHAOS_ITERATIONS) -> ClassifiedSweep:
-    """λ₁, K and the chaotic flag per speed of one sweep (the data speeds only)."""
+def classify(model, res: SweepResult, *, should_stop=None, progress=None,
+             iterations: int = CHAOS_ITERATIONS) -> ClassifiedSweep:
+    """λ₁, K and the chaotic flag per speed of one sweep (the data speeds only); progress(done, total) per speed."""
     from solver.analysis.sweep_analysis import analyze_sweep
 
     data = np.array([str(s) in ("periodic", "not_periodic") for s in res.status])
     fs = np.where(data[:, None], np.asarray(res.final_state, float), np.nan)  # flagged speeds: no analysis
     an = analyze_sweep(model, dataclasses.replace(res, final_state=fs), iterations=iterations,
-                       should_stop=should_stop)
+                       should_stop=should_stop, progress=progress)
     base = {f.name: getattr(res, f.name) for f in dataclasses.fields(SweepResult)}
     return ClassifiedSweep(**base, lyapunov=an.lyapunov, zero_one=an.zero_one, chaotic=an.chaotic & data)
 

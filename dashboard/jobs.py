@@ -150,6 +150,7 @@ def sweep(req: SweepRequest, ctx) -> SweepBundle:
     directions = ["forward", "backward"] if req.direction == "both" else [req.direction]
     levels = _levels(req)
     total = sum(n for n in levels) * len(variants) * len(directions)
+    total += levels[-1] * len(directions)  # the chaos analysis of the final with-error runs reports progress too
     done = 0
     bundle = None
     for level, n in enumerate(levels):
@@ -180,7 +181,19 @@ def sweep(req: SweepRequest, ctx) -> SweepBundle:
             from .chaos import classify
 
             stop = ctx.should_stop if ctx is not None else None
-            runs = [(lab, classify(model, res, should_stop=stop) if not ref else res, ref) for lab, res, ref in runs]
+            classified = []
+            for lab, res, ref in runs:
+                if not ref:
+                    base = done
+
+                    def progress(k, _t, base=base):  # the status keeps moving while λ₁ is computed
+                        if ctx is not None:
+                            ctx.progress(base + k, total)
+
+                    res = classify(model, res, should_stop=stop, progress=progress)
+                    done += len(res.speed)
+                classified.append((lab, res, ref))
+            runs = classified
             if stop is not None and stop():
                 raise Cancelled()
         bundle = SweepBundle(runs, level, final, time.perf_counter() - t0, warnings)
