@@ -121,6 +121,13 @@ def simulate(model: Model, speed: float, *, initial_state=None, options: SolverO
         stats[:] = math.nan
     else:
         status, message = status_text(code, p, int(nt), cap, options.max_period, ne)
+        if not p:  # the growth-rate test (solver/analysis/validity.py): a growing envelope with λ∞ > 0 is unbounded
+            from .analysis.validity import UNBOUNDED, envelope_grows, large_amplitude_growth
+
+            if envelope_grows(rpx) and (lam := large_amplitude_growth(model, speed, options=options)) > 0:
+                status, message = UNBOUNDED, (f"the response grows without bound (parametric instability of the "
+                                              f"mesh stiffness, growth {lam:.3g} per mesh period at large "
+                                              "amplitude): outside the model's validity")
     return Response(
         speed=float(speed), tau=tau, x=x, dx=hv + derr, z=hz.copy(), error=err.copy(), contact=hc,
         contact_fraction=np.array([dur[2], dur[1], dur[0]]) / total,
