@@ -73,3 +73,21 @@ def test_units_round_trip_and_match_the_scale():
     from solver.validation import InputError
     with pytest.raises(InputError, match="scale"):
         units.pinion_rpm(1.0, None)
+
+
+def test_cli_dynamic_factor(tmp_path, capsys):
+    import json
+
+    from solver.cli import main
+
+    out = tmp_path / "kv.json"
+    assert main(["dynamic-factor", "cnh-28-43", "--grade", "5", "--from", "0.9", "--to", "1.1", "--points", "3",
+                 "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert [r["speed"] for r in data["rows"]] == pytest.approx([0.9, 1.0, 1.1])
+    row = data["rows"][1]
+    assert row["iso"]["resonance_ratio"] == pytest.approx(1.0) and row["iso"]["range"] == "main resonance"
+    assert row["max_force_N"] == pytest.approx(row["k_v"] * data["static_force_N"])
+    assert row["max_dte_um"] == pytest.approx(row["max_x"] * load_case("cnh-28-43").pair.backlash_loa_m * 1e6)
+    assert "K_v ISO" in capsys.readouterr().out
+    assert main(["dynamic-factor", "cnh-28-43", "--grade", "14", "--points", "2"]) == 2

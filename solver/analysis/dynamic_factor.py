@@ -71,6 +71,7 @@ class DynamicFactor:
     k_v: float  # max F_mesh / F_static (drive flank)
     coast_peak: float  # max coast-side force / F_static (0: no backside contact)
     min_force: float  # min F_mesh / F_static (0 while the flanks are apart)
+    max_x: float  # max x̄ of the response (the DTE peak in units of 2b; units.dte_um for µm)
     damping: str
     static_force_N: float | None  # T_g1 / r_b1 (None: dimensionless only)
 
@@ -80,7 +81,7 @@ class DynamicFactor:
 
     def to_dict(self) -> dict:
         return {"speed": self.speed, "k_v": self.k_v, "coast_peak": self.coast_peak, "min_force": self.min_force,
-                "damping_force": self.damping, "static_force_N": self.static_force_N,
+                "max_x": self.max_x, "damping_force": self.damping, "static_force_N": self.static_force_N,
                 "max_force_N": self.max_force_N}
 
 
@@ -88,11 +89,12 @@ def dynamic_factor(model, resp, *, damping: str = "in_contact", static_force_N: 
     """K_v of one steady response (resp: solver.simulate's Response for `model`)."""
     if resp.status == "diverged":
         nan = float("nan")
-        return DynamicFactor(float(resp.speed), nan, nan, nan, damping, static_force_N)
+        return DynamicFactor(float(resp.speed), nan, nan, nan, nan, damping, static_force_N)
     f = mesh_force(model, resp, damping=damping) / model.load
     coast = -f[np.asarray(resp.z) < -0.5]
     return DynamicFactor(speed=float(resp.speed), k_v=_peak(f), coast_peak=float(coast.max()) if coast.size else 0.0,
-                         min_force=float(f.min()), damping=damping, static_force_N=static_force_N)
+                         min_force=float(f.min()), max_x=float(resp.max), damping=damping,
+                          static_force_N=static_force_N)
 
 
 def mesh_force_N(model, resp, static_force_N: float, *, damping: str = "in_contact") -> np.ndarray:

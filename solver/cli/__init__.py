@@ -12,7 +12,8 @@ import sys
 
 from ..validation import InputError
 
-COMMANDS = ["presets", "simulate", "sweep", "stiffness", "errors", "montecarlo", "analyze", "reproduce"]
+COMMANDS = ["presets", "simulate", "sweep", "stiffness", "errors", "montecarlo", "dynamic_factor", "analyze",
+            "reproduce"]
 
 
 class _Parser(argparse.ArgumentParser):
