@@ -6,7 +6,8 @@ import pytest
 
 from dashboard import figures_engineering as fe
 from solver.case_io import load_case
-from solver.gears.zones import contact_zones, loaded_pairs, pairs_in_contact, relief_marks, roll_angle_deg, zone_fraction
+from solver.gears.zones import (contact_zones, loaded_pairs, pairs_in_contact, relief_marks, roll_angle_deg,
+                                zone_fraction)
 from solver.manufacturing.generate import generate_errors
 
 
@@ -102,3 +103,35 @@ def test_kchart_figure_draws_the_band_and_the_profiles():
     lo, hi = prof.chart.lower_m(prof.roll_deg), prof.chart.upper_m(prof.roll_deg)
     assert np.all(prof.deviation_m[1] >= lo - 1e-15) and np.all(prof.deviation_m[1] <= hi + 1e-15)
     fig.to_json()
+
+
+def test_speed_figures_plot_their_inputs():
+    from solver.analysis.mc_speed import run, statistics
+    from test_errors_montecarlo import BASE, make_errors
+
+    speeds = np.linspace(0.8, 1.2, 4)
+    st = statistics(run(BASE, make_errors, realizations=3, speeds=speeds, directions=("forward",)), "forward")
+    fig = fe.monte_carlo_bands(st, speeds * 1000.0, axis_title="pinion speed (rpm)")
+    byname = {t["name"]: t for t in fig.data}
+    for name, values in (("median", st.median), ("5 %", st.p5), ("5–95 %", st.p95),
+                         ("P(contact loss)", st.p_contact_loss), ("P(backside impact)", st.p_backside_impact)):
+        assert np.allclose(_arr(byname[name]["y"]), values, rtol=1e-6), name
+        assert np.allclose(_arr(byname[name]["x"]), speeds * 1000.0)
+    kv = fe.dynamic_factor_speed([1000.0, 2000.0], [1.2, 1.5], [1.1, 1.3], resonance_rpm=1500.0)
+    assert np.allclose(_arr(kv.data[0]["y"]), [1.2, 1.5]) and np.allclose(_arr(kv.data[1]["y"]), [1.1, 1.3])
+    kv.to_json()
+    fig.to_json()
+
+
+def test_stiffness_cli_writes_the_zones(tmp_path):
+    import json
+
+    from solver.cli import main
+
+    out = tmp_path / "k.json"
+    assert main(["stiffness", "cnh-28-43", "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    single = sum(u1 - u0 for u0, u1, n in data["contact_zones"] if n == 1)
+    assert single == pytest.approx(2.0 - data["contact_ratio"], abs=1e-12)
+    assert len(data["loaded_pairs"]) == len(data["k"]) and max(data["loaded_pairs"]) >= 2
+    assert [m[1] for m in data["relief_marks"]][0] == "pinion tip relief start"

@@ -55,7 +55,8 @@ EX2 = IsoKvInputs(pinion_teeth=28, contact_ratio=2.2, face_width_mm=20.0, tangen
                   f_pb_um=9.0, f_f_alpha_um=7.0, tip_relief_um=16.0)
 
 
-@pytest.mark.parametrize("ratio,expected,rng", [(0.75, 2.1136375, "sub-critical"), (0.8, 3.7292360, "main resonance"),
+@pytest.mark.parametrize("ratio,expected,rng", [(0.75, 2.1136375, "sub-critical"),
+                                                (0.8, 3.7292360, "main resonance"),
                                                 (1.6, 2.2555786, "super-critical")])
 def test_example_2_light_load_high_contact_ratio(ratio, expected, rng):
     r = iso_kv(EX2, ratio * EX2.resonance_rpm)

@@ -94,7 +94,7 @@ def dynamic_factor(model, resp, *, damping: str = "in_contact", static_force_N: 
     coast = -f[np.asarray(resp.z) < -0.5]
     return DynamicFactor(speed=float(resp.speed), k_v=_peak(f), coast_peak=float(coast.max()) if coast.size else 0.0,
                          min_force=float(f.min()), max_x=float(resp.max), damping=damping,
-                          static_force_N=static_force_N)
+                         static_force_N=static_force_N)
 
 
 def mesh_force_N(model, resp, static_force_N: float, *, damping: str = "in_contact") -> np.ndarray:

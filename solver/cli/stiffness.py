@@ -6,7 +6,8 @@ HELP = "mesh stiffness k(theta) and static transmission error from the gear geom
 DESCRIPTION = (HELP + ". Writes mesh_position (fraction of a mesh cycle), k (N/m), ste (m), k_mean, k_min, k_max, "
                "k_pp (N/m), ste_pp (m), omega_n (rad/s, Eq. 2 with base diameters; omega_n_pitch_convention with "
                "pitch diameters), contact_ratio, harmonics [[k_i N/m, phi_i rad]], iso6336_c_gamma (N/m), "
-               "load_share per pair, backside_phase (rad). --paper-table regenerates docs/stiffness-table.md.")
+               "load_share per pair, backside_phase (rad), contact_zones [[u0, u1, pairs on the path]], loaded_pairs, "
+               "relief_marks [[u, label]] (docs/engineering.md). --paper-table regenerates docs/stiffness-table.md.")
 
 
 def add_arguments(p):
@@ -64,6 +65,12 @@ def run(args) -> int:
     out = st.to_dict()
     out["preset"] = case.name
     out["geometry"] = case.pair.summary()
+    from ..gears.zones import contact_zones, loaded_pairs, relief_marks
+
+    # where one or two pairs are on the path A..E, the pairs actually loaded (corner contact), the relief starts
+    out["contact_zones"] = [list(z) for z in contact_zones(case.pair)]
+    out["loaded_pairs"] = loaded_pairs(st.load_share).tolist()
+    out["relief_marks"] = [list(m) for m in relief_marks(case.pair)]
     if args.json:
         write_json(args.json, out)
     print(f"{case.name}: T = {st.torque_Nm:g} N m, k_mean = {st.k_mean:.4g} N/m (min {st.k_min:.4g}, max "
