@@ -4,7 +4,7 @@ import time
 import numpy as np
 
 from dashboard.chaos import classify
-from presets.loader import load_case
+from solver.case_io import load_case
 from solver.sweep import sweep
 
 m = load_case("cnh-28-43-chaos").to_model()
