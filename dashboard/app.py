@@ -114,6 +114,7 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
                       speed=speed, lanes_factory=lanes_factory, animation=animation, view=view,
                       flush=server.flush)
     session.on_pair_changed = lambda pair: fit_camera(server, pair)
+    session.on_reset_view = lambda client: fit_camera(server, session.case.pair, client=client)
     fit_camera(server, session.case.pair, clients=False)
     room, store = build_shared(server, session, presenter_key=presenter_key, limiter=limiter, state_file=state_file,
                                refuse_close_s=refuse_close_s)

@@ -27,6 +27,7 @@ class Cancelled(Exception):
 class PointRequest:
     spec: object  # Case or Model
     speed: float
+    initial_state: tuple | None = None  # (z, z') at τ = 0; None: the static equilibrium (rest)
 
 
 @dataclass(frozen=True)
@@ -49,6 +50,12 @@ class PointResult:
     solve_seconds: float
     warnings: list[str] = field(default_factory=list)
     model: Model | None = None
+    error_rms: float = 0.0  # rms of the composite error ē of the solved model, × 2b (error_rms_um: in µm)
+
+    @property
+    def error_rms_um(self) -> float | None:
+        """The rms in µm (None for a dimensionless model: no 2b to scale by)."""
+        return None if self.scale is None else self.error_rms * self.scale.backlash_m * 1e6
 
 
 @dataclass
@@ -114,9 +121,14 @@ def point(req: PointRequest, ctx=None) -> PointResult:
 
     model, t_model = model_of(req.spec)
     t0 = time.perf_counter()
-    resp = simulate(model, float(req.speed))
+    resp = simulate(model, float(req.speed), initial_state=req.initial_state)
     return PointResult(resp, model.scale, model.load, t_model, time.perf_counter() - t0, response_warnings(resp),
-                       model)
+                       model, error_rms(model))
+
+
+def error_rms(model: Model) -> float:
+    """rms of ē = Σ E_j cos(jΩτ/N_e − γ_j) over its period: √(Σ E_j²/2) (harmonics of distinct frequency)."""
+    return float(np.sqrt(sum(a * a for a, _ in model.error) / 2.0))
 
 
 def _levels(req: SweepRequest) -> list[int]:

@@ -17,6 +17,10 @@ from dataclasses import dataclass
 from solver.validation import InputError, in_range, integer
 
 DIRECTIONS = ("both", "forward", "backward")
+# Where the point solve starts: the static equilibrium, or a swept branch's settled state at the nearest speed
+START_FROM = ("rest", "forward branch", "backward branch")
+# The Case's error_source, as the GUI names it
+ERROR_SOURCES = {"table": "paper table", "generated": "generated from tolerance (seed)"}
 
 
 @dataclass(frozen=True)
@@ -115,8 +119,14 @@ SETTINGS: tuple[Param, ...] = (
           case_field="damping_ratio", hint="ζ = c/(2 m_e ω_n)"),
     Param("speed", "Speed Ω", "", "slider", _OP, 1.0, lo=0.05, hi=5.0, track=(0.2, 3.0, 0.001), change="speed",
           hint="Ω = ω_mesh/ω_n (dimensionless); the pinion rpm is shown below"),
+    Param("start_from", "Start from", "", "dropdown", _OP, "rest", options=START_FROM, change="speed",
+          hint="initial state of the point solve: rest (static equilibrium) or the sweep's settled state at the "
+               "nearest swept speed; at a speed with coexisting orbits they can settle on different ones"),
     Param("errors_enabled", "Errors on", "", "checkbox", _ERR, True, case_field="errors_enabled",
           hint="profile errors inside the K-chart tolerance"),
+    Param("error_source", "Error source", "", "dropdown", _ERR, ERROR_SOURCES["table"],
+          options=tuple(ERROR_SOURCES.values()), case_field="error_source",
+          hint="the paper's published error table (fixed), or errors drawn from the tolerance with the seed"),
     # 0.1 µm steps: ISO 1328 rounds small tolerances to 0.1 µm
     Param("tolerance_um", "Involute tolerance", "µm", "slider", _ERR, (8.0, 8.0), lo=0.5, hi=100.0,
           track=(1.0, 100.0, 0.1), case_field="tolerance", pair=True,
@@ -137,8 +147,11 @@ SETTINGS: tuple[Param, ...] = (
 )
 
 VIEW: tuple[Param, ...] = (
-    Param("show_error", "Show e(t)", "", "checkbox", "View", True, change="view"),
-    Param("show_contact", "Show contact state", "", "checkbox", "View", False, change="view"),
+    Param("show_x", "Show x̄(t)", "", "checkbox", "View", False, change="view",
+          hint="the dynamic transmission error x̄ beside z̄ = x̄ − ē (contact is decided on z̄)"),
+    Param("show_error", "Show ē(t)", "", "checkbox", "View", True, change="view"),
+    Param("show_contact", "Show contact strip", "", "checkbox", "View", True, change="view",
+          hint="a strip under the time history: drive / free / back"),
     Param("animate", "Animate 3D", "", "checkbox", "View", True, change="animation"),
     Param("rate", "Slow motion (mesh cycles/s)", "", "slider", "View", 0.5, lo=0.05, hi=5.0,
           track=(0.05, 5.0, 0.05), change="animation",

@@ -20,19 +20,23 @@ from dataclasses import dataclass
 
 from solver.validation import InputError, in_range
 
+from . import attractors
 from .case_library import CaseLibrary
 from .jobs import PointRequest, SweepRequest
 from .panels.controls import ControlsPanel
 from .panels.exports import ExportsPanel, ExportSnapshot, export_files
-from .panels.info import error_source_text, pair_text, rpm_text
+from .panels.field_marks import FieldMarks
+from .panels.info import error_source_text, pair_text, rpm_text, table_locks_text
+from .panels.page import add_page_fixes
 from .panels.plots import PlotsPanel
 from .panels.status import StatusPanel
-from .params import BY_KEY, SETTINGS
+from .params import BY_KEY, ERROR_SOURCES, SETTINGS
 from .scene3d import GearScene
 from .settings import CUSTOM, case_from_settings, iso_tolerance_um, matching_grade, new_seed, settings_from_case
 from .state import Inbox, SessionState
 from .worker import Event, SolverWorker
 
+_PICKER_FIELD = "Speed from diagram Ω"
 SWEEP_DEBOUNCE_S = 0.6  # a case change restarts the sweep only after the sliders rest this long
 PROGRESS_INTERVAL_S = 0.25  # at most 4 progress updates a second reach the browsers
 # The slider values a grade or a new gear set keeps as the widgets show them (they change tolerance / seed only)
@@ -65,6 +69,7 @@ class Session:
         self.may_control = None  # set by the shared room when a presenter key guards the controls
         self.on_settings = None  # set when a state file keeps the settings
         self.on_pair_changed = None  # set by serve(): re-frame the cameras
+        self.on_reset_view = None  # set by serve(): re-frame one client's camera (the Reset 3D view button)
         self._flush = flush or (lambda: None)
         self._sweep_timer: threading.Timer | None = None
         base = library.load(preset)
@@ -78,7 +83,9 @@ class Session:
                                           lambda ev: self.inbox.post(self._on_sweep_event, ev))
         gui.add_markdown("**spurdyn** · spur gear pair with backlash, mesh stiffness and profile errors "
                          "(Bonori & Pellicano 2007)")
+        add_page_fixes(gui)
         self.status = StatusPanel(gui)
+        self.marks = FieldMarks(gui)
         self.controls = ControlsPanel(gui, presets=library.names(), settings=settings, on_change=self._user_change)
         self.controls.grade.value = matching_grade(base.pair, settings.tolerance_um)
         self.exports = ExportsPanel(gui, on_export=lambda kind, client: self.inbox.post(self._export, kind, client))
@@ -100,7 +107,7 @@ class Session:
 
     def exempt_uuids(self) -> list[str]:
         """Inputs anyone may use, presenter or not (a download goes to the clicker only)."""
-        return [h._impl.uuid for h in self.exports.handles()]
+        return [h._impl.uuid for h in self.exports.handles() + [self.controls.reset_view]]
 
     # --- from other threads: each posts to the inbox ---
     def report_input_error(self, reason: str) -> None:
@@ -115,6 +122,10 @@ class Session:
         self.inbox.post(self.status.set, presenter=text)
 
     def _user_change(self, kind: str, client) -> None:
+        if kind == "reset_view":  # that client's camera only: anyone may
+            if self.on_reset_view is not None:
+                self.on_reset_view(client)
+            return
         if self._allowed(client):
             self.inbox.post(self._apply_change, kind)
 
@@ -133,6 +144,7 @@ class Session:
     # --- everything below runs on the inbox thread ---
     def _start(self) -> None:
         self._refresh_info()
+        self._lock_table_widgets()
         self._request_point()
         self._request_sweep()
 
@@ -146,6 +158,7 @@ class Session:
         elif kind == "case":
             c.grade.value = matching_grade(st.case.pair, c.read_tolerance())
             self._case_changed()
+            self._lock_table_widgets()
         elif kind == "speed":
             st.marker_dirty = True  # the diagrams' speed marker follows once the new point is drawn
             self._request_point()
@@ -191,6 +204,7 @@ class Session:
                                          previous=st.settings)
         self.controls.show(st.settings, grade=matching_grade(base.pair, st.settings.tolerance_um))
         st.case = base
+        self._lock_table_widgets()
         self.gears.set_pair(base.pair)
         if self.on_pair_changed is not None:
             self.on_pair_changed(base.pair)
@@ -202,9 +216,9 @@ class Session:
     def _goto_speed(self, speed) -> None:
         p = BY_KEY["speed"]
         try:
-            v = in_range("Speed from diagram Ω", speed, lo=p.lo, hi=p.hi)
+            v = in_range(_PICKER_FIELD, speed, lo=p.lo, hi=p.hi)
         except InputError as err:
-            self._report_input_error(str(err))
+            self._report_input_error(str(err), err.field)
             return
         self.controls.set_speed(v)
         self.state.marker_dirty = True
@@ -218,9 +232,20 @@ class Session:
         if self._request_point():
             self._request_sweep()
 
-    # --- the status line's errors ---
-    def _report_input_error(self, reason: str) -> None:
-        self.state.inputs_at_error = self.controls.raw_values()
+    # --- refused inputs: at the field and in the status ---
+    def _report_input_error(self, reason: str, field: str | None = None) -> None:
+        """Show why a value was refused, at its field too; the widget goes back to the last accepted value."""
+        c, st = self.controls, self.state
+        p = c.param_of(field) if field else None
+        if p is not None:
+            c.restore(p.key, st.settings)
+            if p.key == "tolerance_um":
+                c.grade.value = matching_grade(st.case.pair, st.settings.tolerance_um)
+            self.marks.mark(c.widgets[p.key], reason)
+        elif field == _PICKER_FIELD:
+            self.plots.follow_speed(st.settings.speed)
+            self.marks.mark(self.plots.pickers[0][0], reason)
+        st.inputs_at_error = c.raw_values()  # after the snap back: the line stays until the inputs change
         self.status.set(input_error=reason)
 
     def _clear_errors(self) -> None:
@@ -228,15 +253,22 @@ class Session:
         self.status.line.set(error="")
         if self.controls.raw_values() != self.state.inputs_at_error:
             self.status.line.set(input_error="")
+            self.marks.clear()
+
+    def _lock_table_widgets(self) -> None:
+        """The paper's table ignores tolerance and seed: their widgets are disabled, saying why."""
+        c = self.controls
+        table = str(c.value("error_source")) == ERROR_SOURCES["table"]
+        c.errors_from_table(table, table_locks_text())
 
     # --- requests ---
     def _read(self):
-        """(Settings, Case) from the GUI, or None after reporting the bad input in the status line."""
+        """(Settings, Case) from the GUI, or None after reporting the bad input (status and field)."""
         try:
             s = self.controls.read()
             case = case_from_settings(self.state.base_case, s)
         except InputError as err:
-            self._report_input_error(str(err))
+            self._report_input_error(str(err), err.field)
             return None
         return s, case
 
@@ -248,12 +280,17 @@ class Session:
         st.settings, st.case = got
         s = st.settings
         self._clear_errors()
-        self.status.set(point=f"solving Ω = {s.speed:.3f}…")
-        gen = self.lanes.point.submit("dashboard.jobs:point", PointRequest(st.case, s.speed),
-                                      key=("point", st.case, s.speed))
+        self.status.set(point=f"Plots: solving Ω = {s.speed:.3f}…")
+        self.plots.set_busy("point", True)
+        # "start from" a branch: its settled state at the nearest swept speed, if the sweep is of this case
+        runs = st.sweep_runs if st.sweep_case == st.case else []
+        init, st.start_note = attractors.start_state(runs, s.start_from, s.speed)
+        gen = self.lanes.point.submit("dashboard.jobs:point", PointRequest(st.case, s.speed, init),
+                                      key=("point", st.case, s.speed, init))
+        st.point_case = st.case
         self.plots.follow_speed(s.speed)
-        st.submitted_s[gen] = time.perf_counter()
-        st.described[gen] = f"T = {s.torque_Nm:g} N m, ζ = {s.damping_ratio:g}, Ω = {s.speed:.3f}"
+        st.point_submitted_s[gen] = time.perf_counter()
+        st.described[gen] = f"Ω = {s.speed:.3f}"
         st.forget_before(gen)
         self._settings_applied()
         return True
@@ -271,12 +308,16 @@ class Session:
         if got is None:
             return
         s, case = got
+        self.state.settings = s  # the sweep settings it ran with are the accepted ones now
         req = SweepRequest(case, s.sweep_start, s.sweep_stop, s.sweep_points, s.sweep_direction, s.sweep_reference)
         self.state.sweep_refining = True
         self._clear_errors()
-        self.status.set(sweep="sweep: queued")
+        self.status.set(sweep="Diagrams: sweep: queued")
+        self.plots.set_busy("sweep", True)
         gen = self.lanes.sweep.submit("dashboard.jobs:sweep", req, key=("sweep", req))
-        self.state.submitted_s[gen] = time.perf_counter()
+        self.state.sweep_case = case
+        self.state.sweep_submitted_s[gen] = time.perf_counter()
+        self.state.forget_before(gen, lane="sweep")
         self._settings_applied()
 
     def _settings_applied(self) -> None:
@@ -292,27 +333,26 @@ class Session:
             return
         st, status = self.state, self.status
         if ev.kind == "result":
-            t0 = st.submitted_s.pop(ev.gen, None)
+            t0 = st.point_submitted_s.pop(ev.gen, None)
             st.point_result = ev.result
             self._draw_point()
-            # a cache hit is answered inside submit(), before its submit time is recorded: no wall time then
-            took = f" in {(time.perf_counter() - t0) * 1e3:.0f} ms" if t0 else ""
-            how = "cached" if ev.cached else f"solver {ev.result.solve_seconds * 1e3:.0f} ms"
-            if ev.result.model_seconds > 0.05:  # a new torque or gear set: stiffness / errors rebuilt
-                how += f", model {ev.result.model_seconds * 1e3:.0f} ms"
-            if not st.first_done:  # the first request also waited for the solver's warm-up
-                st.first_done, how = True, how + ", incl. solver start-up"
+            took = f"updated in {time.perf_counter() - t0:.1f} s" if t0 is not None else "updated"
+            if ev.cached:
+                took += " (a remembered result)"
+            elif not st.first_done:  # the first request also waited for the solver to start
+                took += " (the solver was starting)"
+            st.first_done = True
             what = st.described.pop(ev.gen, f"Ω = {ev.result.response.speed:.3f}")
-            status.line.set(point=f"solved {what}{took} ({how})", warning="; ".join(ev.result.warnings))
+            status.line.set(point=f"Plots: {took}, {what}", warning="; ".join(ev.result.warnings))
             self.controls.rpm.content = rpm_text(ev.result, st.settings.speed)
             self._refresh_info()
         elif ev.kind == "error":
-            status.line.set(point="solve failed", error=ev.message.splitlines()[0])
+            self.plots.set_busy("point", False, "not updated: the solve failed")
+            status.line.set(point="Plots: the solve failed", error=ev.message.splitlines()[0])
         elif ev.kind == "restarted":
-            status.line.set(error=f"solver restarted: {ev.message}")
+            status.line.set(error=f"the solver was restarted: {ev.message}")
         elif ev.kind == "ready":
-            status.line.set(ready=f"solver ready (warm-up {ev.seconds:.1f} s)" +
-                            (f"; {ev.message}" if ev.message else ""))
+            status.line.set(ready=f"solver ready after {ev.seconds:.1f} s" + (f"; {ev.message}" if ev.message else ""))
         status.show()
 
     def _on_sweep_event(self, ev: Event) -> None:
@@ -326,7 +366,7 @@ class Session:
             st.last_progress_s = now
             percent = 100.0 * ev.done / max(ev.total, 1)
             status.show_progress(percent)
-            status.line.set(sweep=f"sweep {percent:.0f}%")
+            status.line.set(sweep=f"Diagrams: sweep {percent:.0f} % done")
         elif ev.kind in ("partial", "result"):
             final = ev.kind == "result" and ev.result.final
             st.sweep_runs, st.sweep_refining = ev.result.runs, not final
@@ -334,43 +374,63 @@ class Session:
             self.plots.show_notable(st.sweep_runs)
             if final:
                 status.show_progress(None)
-                how = "cached" if ev.cached else f"{ev.seconds:.1f} s"
-                status.line.set(sweep=f"sweep done ({len(st.sweep_runs)} runs, {how})",
+                t0 = st.sweep_submitted_s.pop(ev.gen, None)
+                how = " (a remembered result)" if ev.cached else (
+                    f" in {time.perf_counter() - t0:.1f} s" if t0 is not None else "")
+                status.line.set(sweep=f"Diagrams: sweep done{how}, {len(st.sweep_runs)} runs",
                                 sweep_warning="; ".join(ev.result.warnings))
+                self.plots.set_busy("sweep", False)
+                if st.settings.start_from != attractors.REST and st.point_case == st.sweep_case:
+                    self._request_point()  # the branch's state it starts from is known now
             else:
-                status.line.set(sweep="sweep: coarse grid shown, refining…")
+                status.line.set(sweep="Diagrams: coarse sweep shown, refining…")
         elif ev.kind == "cancelled":
             status.show_progress(None)
-            status.line.set(sweep="sweep cancelled (inputs changed)")
+            status.line.set(sweep="Diagrams: sweep stopped (the inputs changed)")
         elif ev.kind == "error":
             status.show_progress(None)
-            status.line.set(sweep="sweep failed", error=ev.message.splitlines()[0])
+            self.plots.set_busy("sweep", False, "not updated: the sweep failed")
+            status.line.set(sweep="Diagrams: the sweep failed", error=ev.message.splitlines()[0])
         elif ev.kind == "restarted":
-            status.line.set(error=f"sweep solver restarted: {ev.message}")
+            status.line.set(error=f"the sweep solver was restarted: {ev.message}")
         status.show()
 
     # --- drawing ---
     def _draw_point(self) -> None:
-        res = self.state.point_result
+        st = self.state
+        res = st.point_result
         if res is None:
             return
         c = self.controls
-        self.plots.draw_point(res.response, show_error=bool(c.value("show_error")),
-                              show_contact=bool(c.value("show_contact")), flush=self._flush)
-        self.gears.set_response(res.response)
-        if self.state.marker_dirty:
-            self.state.marker_dirty = False
+        note = attractors.comparison(res.response, self._matching_runs(), st.settings.start_from)
+        self.plots.draw_point(res.response, show_x=bool(c.value("show_x")), show_error=bool(c.value("show_error")),
+                              show_contact=bool(c.value("show_contact")), flush=self._flush,
+                              notes=[n for n in (st.start_note, note) if n])
+        self.gears.set_response(res.response)  # the 3D view follows the orbit the chosen start settled on
+        if st.marker_dirty or self._matching_runs():
+            st.marker_dirty = False
             self._flush()
             self._redraw_sweeps()
 
+    def _matching_runs(self) -> list:
+        """The sweeps, if they are of the case the point was solved for (else the point is not drawn on them)."""
+        st = self.state
+        return st.sweep_runs if st.sweep_runs and st.sweep_case == st.point_case else []
+
     def _redraw_sweeps(self) -> None:
         st = self.state
+        point = st.point_result.response if (st.point_result is not None and self._matching_runs()) else None
         self.plots.draw_sweeps(st.sweep_runs, current_speed=float(self.controls.value("speed")),
-                               refining=st.sweep_refining)
+                               refining=st.sweep_refining, point=point, point_label=str(st.settings.start_from))
+        if point is not None:
+            note = attractors.comparison(point, st.sweep_runs, st.settings.start_from)
+            self.plots.set_sweep_note(note)
 
     def _refresh_info(self) -> None:
-        self.controls.pair_info.content = pair_text(self.state.case)
-        self.controls.error_info.content = error_source_text(self.state.case)
+        st = self.state
+        self.controls.pair_info.content = pair_text(st.case, st.settings, st.base_case)
+        rms = st.point_result.error_rms_um if (st.point_result is not None and st.point_case == st.case) else None
+        self.controls.error_info.content = error_source_text(st.case, rms_um=rms)
 
     def _export(self, kind: str, client) -> None:
         st = self.state

@@ -12,7 +12,7 @@ from dataclasses import field, make_dataclass, replace
 
 from solver.validation import InputError
 
-from .params import BY_KEY, SETTINGS
+from .params import BY_KEY, ERROR_SOURCES, SETTINGS
 
 ISO_EDITION = 1995
 ISO_GRADES = tuple(range(2, 12))
@@ -58,6 +58,9 @@ def base_tolerance_um(case) -> tuple[float, float]:
 _FROM_CASE = {
     "tolerance_um": base_tolerance_um,
     "smoothing": lambda case: case.smoothing_alpha_per_m is not None,
+    # a preset without a published table can only generate its errors
+    "error_source": lambda case: ERROR_SOURCES["table" if case.error_source == "table" and case.error_table
+                                               else "generated"],
 }
 
 
@@ -79,29 +82,32 @@ def settings_from_case(case, preset: str, speed: float, previous: "Settings | No
 def case_from_settings(base, settings: "Settings"):
     """The preset's Case with the GUI's values applied (Case.replace validates them again).
 
-    Tolerance and seed only matter for generated errors: when the user changes either, a preset that uses the
-    paper's published error table switches to errors generated from them (said in the status).
+    The error source is the GUI's explicit choice: the paper's table ignores the tolerance and the seed (the GUI
+    disables them); generated errors are drawn from them.
     """
     changes = {}
     for p in SETTINGS:
-        if p.case_field == p.key and getattr(settings, p.key) != getattr(base, p.key):  # same name and unit
+        if p.case_field == p.key and p.key in _SAME and getattr(settings, p.key) != getattr(base, p.key):
             changes[p.key] = getattr(settings, p.key)
     from solver.errors.tolerance import GearTolerance
 
-    tol_changed = tuple(settings.tolerance_um) != base_tolerance_um(base)
-    # Generated errors are needed when the user changed tolerance or seed, or switched errors on for a preset
-    # whose table is empty (no published errors): then the tolerance must exist.
-    need_generated = settings.errors_enabled and (tol_changed or "seed" in changes or
-                                                  (base.error_source == "table" and not base.error_table))
-    if tol_changed or (need_generated and base.tolerance is None):
+    generated = settings.error_source == ERROR_SOURCES["generated"]
+    if settings.errors_enabled and not generated and not base.error_table:
+        raise InputError(BY_KEY["error_source"].field, "'paper table': this preset has no published error "
+                                                       "table; choose 'generated from tolerance (seed)'")
+    source = "generated" if generated else "table"
+    if source != base.error_source:
+        changes["error_source"] = source
+    if generated and (tuple(settings.tolerance_um) != base_tolerance_um(base) or base.tolerance is None):
         old = base.tolerance or (GearTolerance(1e-6, DEFAULT_RELIEF_TOLERANCE_M),) * 2
         changes["tolerance"] = tuple(replace(t, involute_tolerance_m=v * 1e-6)
                                      for t, v in zip(old, settings.tolerance_um))
-    if need_generated and base.error_source != "generated":
-        changes["error_source"] = "generated"
     if settings.smoothing != _FROM_CASE["smoothing"](base):
         changes["smoothing_alpha_per_m"] = PAPER_ALPHA_PER_M if settings.smoothing else None
     return base.replace(**changes) if changes else base
+
+
+_SAME = tuple(p.key for p in SETTINGS if p.case_field == p.key and p.key not in _FROM_CASE)  # copied as they are
 
 
 def iso_tolerance_um(pair, grade: int, edition: int = ISO_EDITION) -> tuple[float, float]:

@@ -63,6 +63,7 @@ class FakeGui:
         self.inputs: dict[str, list[FakeInput]] = {}
         self.markdowns: list[FakeHandle] = []
         self.plots: list[FakeHandle] = []
+        self.htmls: list[FakeHandle] = []
 
     def _input(self, label, value, **props) -> FakeInput:
         h = FakeInput(label, value, **props)
@@ -94,6 +95,11 @@ class FakeGui:
     def add_markdown(self, content, **kw):
         h = FakeHandle(content=content)
         self.markdowns.append(h)
+        return h
+
+    def add_html(self, content, **kw):
+        h = FakeHandle(content=content)
+        self.htmls.append(h)
         return h
 
     def add_progress_bar(self, value, animated=False, visible=True, **kw):

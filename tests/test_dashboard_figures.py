@@ -56,12 +56,12 @@ def test_time_history_shows_the_response_and_the_band(result):
     resp = result.response
     fig = F.time_history(resp, show_error=True, show_contact=True)
     names = [t["name"] for t in fig.data]
-    assert names[0].startswith("x̄") and any("error" in n for n in names) and any("contact" in n for n in names)
+    assert names[0].startswith("z̄") and any("error" in n for n in names) and any("contact" in n for n in names)
     x = np.asarray(fig.data[0]["y"], float)
     assert len(x) <= F.MAX_LINE_POINTS
     # min/max decimation keeps the extremes of the shown window
     t = F.mesh_cycles(resp)
-    shown = np.asarray(resp.x)[t >= t[-1] - 30.0]
+    shown = np.asarray(resp.z)[t >= t[-1] - 30.0]
     assert x.max() == pytest.approx(shown.max(), rel=1e-6) and x.min() == pytest.approx(shown.min(), rel=1e-6)
     bands = [s for s in fig.layout["shapes"] if s["type"] == "rect"]
     assert bands and bands[0]["y0"] == -0.5 and bands[0]["y1"] == 0.5
@@ -73,9 +73,8 @@ def test_phase_portrait_marks_poincare_points_and_period(result):
     fig = F.phase_portrait(resp)
     n = len(fig.data[1]["x"])
     assert n == min(np.isfinite(resp.poincare_x).sum(), F.MAX_MARKERS)
-    text = " ".join(a["text"] for a in fig.layout["annotations"])
     fig.to_plotly()
-    assert F.period_text(resp) in text
+    assert F.period_text(resp) in fig.layout["title"]["text"]  # in the title, not in a box over the orbit
 
 
 def test_spectrum_is_log_and_in_mesh_orders(result):

@@ -3,6 +3,7 @@
 What a user does (move a slider, type a bad value, switch preset, export) and what the solver answers (results,
 stale results, errors) go in; what the panels show and what the lanes are asked comes out.
 """
+import re
 import threading
 
 import pytest
@@ -89,12 +90,12 @@ def test_a_point_result_is_drawn_and_a_stale_one_is_not(make):
     result = point(PointRequest(s.case, 1.3))
     pl.answer(first_gen, point(req))  # the answer to the superseded request arrives late
     settle(s)
-    assert gears.responses == [] and "solved" not in status(gui)
+    assert gears.responses == [] and "updated" not in status(gui)
     pl.answer(pl.latest_gen, result)
     settle(s)
     assert gears.responses == [result.response]
     assert s.plots.time.figure.to_dict()["data"], "the time history was drawn"
-    assert "solved T = 470 N m" in status(gui) and "Ω = 1.300" in status(gui)
+    assert re.search(r"Plots: updated in [\d.]+ s, Ω = 1\.300", status(gui)), status(gui)
     assert "rpm" in s.controls.rpm.content
 
 

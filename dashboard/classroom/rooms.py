@@ -259,6 +259,7 @@ def build_private(server, *, library, preset: str, speed: float, animation: bool
                           speed=speed, lanes_factory=lanes_factory, animation=animation, view=view,
                           flush=client.flush)
         session.on_pair_changed = lambda pair: fit(client, pair)
+        session.on_reset_view = lambda who: fit(client, session.case.pair)
         return session
 
     def drop(cid) -> None:

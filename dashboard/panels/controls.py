@@ -56,6 +56,8 @@ class ControlsPanel:
             self.error_info = gui.add_markdown("")
         elif key == SETTINGS[-1].key:
             self.sweep_apply = gui.add_button("Apply sweep settings")
+        elif key == "magnify":
+            self.reset_view = gui.add_button("Reset 3D view", hint="frame both gears again (your view only)")
 
     def _wire(self) -> None:
         for p in SETTINGS + VIEW:
@@ -64,12 +66,15 @@ class ControlsPanel:
         self.grade.on_update(self._cb("grade"))
         self.new_set.on_click(self._cb("new_set"))
         self.sweep_apply.on_click(self._cb("sweep"))
+        self.reset_view.on_click(self._cb("reset_view"))
 
     def _cb(self, kind: str, key: str = ""):
         def cb(event) -> None:
             if event.client is None:  # a programmatic update (show, set_speed): not a user action
                 return
-            if key == "tolerance_um":
+            if key == "tolerance_um" and not isinstance(self.widgets[key].value, (int, float)):
+                pass  # not a number: read() refuses it
+            elif key == "tolerance_um":
                 self._tol_pair = (float(self.widgets[key].value),) * 2  # the slider sets both gears
             self.on_change(kind, event.client)
         return cb
@@ -79,7 +84,10 @@ class ControlsPanel:
         return self.widgets[key].value
 
     def read_tolerance(self) -> tuple[float, float]:
-        tol = float(self.widgets["tolerance_um"].value)
+        tol = self.widgets["tolerance_um"].value
+        if not isinstance(tol, (int, float)) or isinstance(tol, bool):
+            return (tol, tol)  # validated (and refused) with the rest
+        tol = float(tol)
         return self._tol_pair if math.isclose(self._tol_pair[0], tol) else (tol, tol)
 
     def read(self) -> Settings:
@@ -111,12 +119,34 @@ class ControlsPanel:
         if grade is not None:
             self.grade.value = grade
 
+    def param_of(self, field: str) -> Param | None:
+        """The parameter an InputError's field names ("Torque (N m)", "Involute tolerance (pinion, µm)")."""
+        for p in SETTINGS:
+            if field in (p.field, p.label) or (p.pair and field.startswith(p.name + " (")):
+                return p
+        return None
+
+    def restore(self, key: str, s: Settings) -> None:
+        """Put one widget back to the last accepted value (a refused value must not stay in the box or move the
+        slider's thumb to the end of its track while the plots show another value)."""
+        p = SETTINGS_BY_KEY[key]
+        if p.pair:
+            self._tol_pair = tuple(s.tolerance_um)
+        self.widgets[key].value = _widget_value(p, getattr(s, key))
+
+    def errors_from_table(self, table: bool, why: str) -> None:
+        """The tolerance, grade, seed and New gear set apply to generated errors only: disabled for the table,
+        and their hints say why."""
+        for h in (self.widgets["tolerance_um"], self.grade, self.widgets["seed"], self.new_set):
+            h.disabled = table
+        self.widgets["tolerance_um"].hint = why if table else SETTINGS_BY_KEY["tolerance_um"].hint
+
     def set_speed(self, speed: float) -> None:
         self.widgets["speed"].value = _widget_value(SETTINGS_BY_KEY["speed"], speed)
 
     def handles(self) -> list:
         """Every input handle of this panel (for the guard's lists)."""
-        return list(self.widgets.values()) + [self.grade, self.new_set, self.sweep_apply]
+        return list(self.widgets.values()) + [self.grade, self.new_set, self.sweep_apply, self.reset_view]
 
 
 SETTINGS_BY_KEY = {p.key: p for p in SETTINGS}
@@ -139,7 +169,12 @@ def _add_widget(gui, p: Param, value, options: tuple):
         lo, hi, step = p.track
         return gui.add_slider(p.label, lo, hi, step, shown, hint=hint)
     if p.widget in ("number", "int"):
-        return gui.add_number(p.label, shown, step=p.track[2], hint=hint)
+        h = gui.add_number(p.label, shown, step=p.track[2], hint=hint)
+        if p.widget == "int":
+            # viser derives 0 decimals from step 1, and the browser then dropped the point: "12.5" arrived as 125.
+            # Decimals allowed, so a non-whole number reaches the server and is refused, not silently changed.
+            h.precision = 3
+        return h
     if p.widget == "checkbox":
         return gui.add_checkbox(p.label, bool(shown), hint=hint)
     if p.widget == "dropdown":

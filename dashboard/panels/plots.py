@@ -6,7 +6,9 @@ viser 1.1.1 forwards no plotly click events to Python, so a speed is chosen in t
 """
 from __future__ import annotations
 
+from .. import contact_view, overlays
 from .. import figures as F
+from .status import plain
 
 _PLOT_CONFIG = {"displayModeBar": False}
 NO_CHOICE = "—"
@@ -21,20 +23,29 @@ class PlotsPanel:
 
     def __init__(self, gui, *, speed: float, on_goto_speed):
         self.on_goto_speed = on_goto_speed
+        # one badge line above each plot ("updating…" / what it shows): a fixed line, so nothing moves
+        self.badges: dict[str, list] = {"point": [], "sweep": []}
         point = gui.add_panel()
         with point.add_tab("Time history"):
+            self.badges["point"].append(gui.add_html(_badge(True)))
             self.time = gui.add_plotly(F.empty("Time history"), aspect=0.62, config=_PLOT_CONFIG)
+            self.readout = gui.add_html(_readout([]))
         with point.add_tab("Phase portrait"):
+            self.badges["point"].append(gui.add_html(_badge(True)))
             self.phase = gui.add_plotly(F.empty("Phase portrait"), aspect=0.8, config=_PLOT_CONFIG)
         with point.add_tab("Spectrum"):
+            self.badges["point"].append(gui.add_html(_badge(True)))
             self.spectrum = gui.add_plotly(F.empty("Spectrum"), aspect=0.62, config=_PLOT_CONFIG)
         point.dock_right()
         point.set_width(470)
         sweeps = gui.add_panel()
         with sweeps.add_tab("Amplitude–frequency"):
+            self.badges["sweep"].append(gui.add_html(_badge(True)))
             self.af = gui.add_plotly(F.empty("Amplitude–frequency"), aspect=0.62, config=_PLOT_CONFIG)
+            self.sweep_note = gui.add_html(_readout([]))
             af_picker = self._speed_picker(gui, speed)
         with sweeps.add_tab("Bifurcation"):
+            self.badges["sweep"].append(gui.add_html(_badge(True)))
             self.bif = gui.add_plotly(F.empty("Bifurcation diagram"), aspect=0.62, config=_PLOT_CONFIG)
             bif_picker = self._speed_picker(gui, speed)
         sweeps.dock_below(point)
@@ -68,19 +79,41 @@ class PlotsPanel:
         return [h for picker in self.pickers for h in picker]
 
     # --- drawing (the session's thread) ---
-    def draw_point(self, resp, *, show_error: bool, show_contact: bool, flush) -> None:
-        self.time.figure = F.time_history(resp, show_error=show_error, show_contact=show_contact)
+    def set_busy(self, lane: str, busy: bool, text: str = "") -> None:
+        """The badges of a lane's plots: "updating…" while its request runs, else ``text`` (what is shown)."""
+        content = _badge(busy, text)
+        for h in self.badges[lane]:
+            if h.content != content:
+                h.content = content
+
+    def draw_point(self, resp, *, show_x: bool = False, show_error: bool, show_contact: bool, flush,
+                   notes=()) -> None:
+        self.time.figure = F.time_history(resp, show_x=show_x, show_error=show_error, show_contact=show_contact)
+        self.readout.content = _readout([contact_view.readout(resp, F.period_text(resp)), *notes])
+        self.set_busy("point", False, f"Ω = {float(resp.speed):.3f}")
         # The time history goes out alone first: the browser redraws every mounted plot of a message window in
         # one go (hidden tabs included), so the others follow in the next window.
         flush()
         self.phase.figure = F.phase_portrait(resp)
         self.spectrum.figure = F.spectrum(resp)
 
-    def draw_sweeps(self, runs, *, current_speed: float, refining: bool) -> None:
+    def draw_sweeps(self, runs, *, current_speed: float, refining: bool, point=None, point_label: str = "") -> None:
+        """The diagrams; ``point``: the point solve's Response, drawn at its speed (None: it is of another case)."""
         if not runs:
             return
-        self.af.figure = F.amplitude_frequency(runs, current_speed=current_speed, refining=refining)
-        self.bif.figure = F.bifurcation(runs, current_speed=current_speed, refining=refining)
+        af = overlays.separate_branches(F.amplitude_frequency(runs, current_speed=current_speed, refining=refining))
+        bif = F.bifurcation(runs, current_speed=current_speed, refining=refining)
+        if point is not None:
+            overlays.point_on_amplitude(af, point, point_label)
+            overlays.point_on_bifurcation(bif, point, point_label)
+        else:
+            self.set_sweep_note("")
+        self.af.figure, self.bif.figure = af, bif
+
+    def set_sweep_note(self, note: str) -> None:
+        content = _readout([note] if note else [])
+        if self.sweep_note.content != content:
+            self.sweep_note.content = content
 
     def show_notable(self, runs) -> None:
         options = (NO_CHOICE,) + tuple(f"{label}: Ω = {s:.3f}" for label, s in F.notable_speeds(runs))
@@ -97,3 +130,16 @@ class PlotsPanel:
         return [("Time history", self.time.figure), ("Phase portrait", self.phase.figure),
                 ("Spectrum", self.spectrum.figure), ("Amplitude–frequency", self.af.figure),
                 ("Bifurcation", self.bif.figure)]
+
+
+def _badge(busy: bool, text: str = "") -> str:
+    if busy:
+        return ('<div style="height:1.3em;font-size:0.8em;color:#b36b00">'
+                '<b>updating…</b></div>')
+    return f'<div style="height:1.3em;font-size:0.8em;color:#888">{plain(text) or "&nbsp;"}</div>'
+
+
+def _readout(lines) -> str:
+    """Plain-text lines under a plot; two lines' height always (nothing under it moves)."""
+    body = "<br>".join(plain(x) for x in lines) or "&nbsp;"
+    return f'<div style="min-height:2.6em;font-size:0.85em;line-height:1.3em">{body}</div>'

@@ -1,9 +1,27 @@
-"""The status line (what is computing, the last solve time, warnings and errors) and the sweep progress bar."""
+"""The status block (what is computing, when the plots were last updated, warnings and refusals) and the sweep
+progress bar.
+
+Plain words, and a fixed height: four lines always (the plots; the diagrams; the most important message; who
+controls), so a message coming or going never moves the controls under it. Everything in it is
+plain text (escaped), whatever supplied it: the one HTML block is the frame.
+"""
 from __future__ import annotations
+
+import html
+
+# (part, prefix) of the message line, the most important first: a refused value, a failure, a warning
+_MESSAGES = (("input_error", "Refused: "), ("error", "Error: "), ("warning", "Warning: "),
+             ("sweep_warning", "Warning: "))
+HEIGHT_EM = 5.9  # four lines of 1.45 em; a longer message scrolls inside
+
+
+def plain(text: str) -> str:
+    """Text shown as text: escaped for HTML, on one line (a blank line would end the HTML block in markdown)."""
+    return html.escape(" ".join(str(text).split()), quote=True)
 
 
 class StatusLine:
-    """What is computing, the last solve time, warnings and errors: one markdown block (the session's thread)."""
+    """The status parts (the session's thread). ``render()`` gives the block's content."""
 
     # "input_error": a value the dashboard refused. It stays until the settings actually change (a request that
     # re-runs the same settings, e.g. Apply after a refused value snapped back, must not hide why it was refused).
@@ -19,33 +37,34 @@ class StatusLine:
     def get(self, key: str) -> str:
         return self._parts.get(key, "")
 
+    def message(self) -> tuple[str, str]:
+        """(prefix + text, part) of the line under the head: every message present, the most important first."""
+        shown = [(prefix + self._parts[key], key) for key, prefix in _MESSAGES if self._parts[key]]
+        if not shown:
+            return "", ""
+        return " · ".join(text for text, _ in shown), shown[0][1]
+
     def render(self) -> str:
         p = self._parts
-        lines = []
-        head = " · ".join(x for x in (p["point"], p["sweep"]) if x) or "starting the solver…"
-        lines.append(f"**Status:** {head}")
-        for key, sign in (("warning", "⚠"), ("sweep_warning", "⚠"), ("input_error", "⛔"), ("error", "⛔")):
-            if p[key]:
-                lines.append(f"{sign} {_md_escape(p[key])}")
-        if p["ready"]:
-            lines.append(f"<small>{p['ready']}</small>")
-        if p["presenter"]:  # who controls the shared state
-            lines.append(f"<small>{_md_escape(p['presenter'])}</small>")
-        return "  \n".join(lines)
-
-
-def _md_escape(text: str) -> str:
-    return text.replace("*", "\\*").replace("_", "\\_").replace("<", "&lt;")
+        head = p["point"] or "Plots: starting the solver…"
+        msg, key = self.message()
+        color = {"input_error": "#b3261e", "error": "#b3261e"}.get(key, "#7a5a00")
+        small = " · ".join(x for x in (p["presenter"], p["ready"]) if x)
+        return (f'<div style="height:{HEIGHT_EM}em;overflow-y:auto;line-height:1.45em;font-size:0.9em">'
+                f"<b>Status:</b> {plain(head)}<br>{plain(p['sweep']) or '&nbsp;'}<br>"
+                f'<span style="color:{color}">{plain(msg) or "&nbsp;"}</span><br>'
+                f'<span style="color:#777;font-size:0.85em">{plain(small) or "&nbsp;"}</span></div>')
 
 
 class StatusPanel:
-    """The status markdown and the progress bar; unchanged text is not re-sent."""
+    """The status block and the progress bar; unchanged text is not re-sent."""
 
     def __init__(self, gui):
         self.line = StatusLine()
         self._shown = self.line.render()
         self.markdown = gui.add_markdown(self._shown)
-        self.progress = gui.add_progress_bar(0.0, animated=True, visible=False)
+        # always there (a bar that comes and goes moves the controls under it): empty and still when idle
+        self.progress = gui.add_progress_bar(0.0, animated=False, visible=True)
 
     def set(self, **parts: str) -> None:
         self.line.set(**parts)
@@ -58,9 +77,13 @@ class StatusPanel:
             self.markdown.content = text
 
     def show_progress(self, percent: float | None) -> None:
-        """A percentage, or None to hide the bar."""
+        """A percentage, or None: idle (empty, still)."""
         if percent is None:
-            self.progress.visible = False
+            self.progress.value, self.progress.animated = 0.0, False
         else:
-            self.progress.visible = True
-            self.progress.value = percent
+            self.progress.value, self.progress.animated = percent, True
+
+
+def _md_escape(text: str) -> str:
+    """For the info lines (markdown) until they become plain text too."""
+    return text.replace("*", "\\*").replace("_", "\\_").replace("<", "&lt;")

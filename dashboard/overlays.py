@@ -1,0 +1,63 @@
+"""What the diagrams get on top of the sweeps, kept out of their builders: the point solve at its speed, and the
+forward branch made visible where it lies on the backward one.
+
+The point solve is drawn as stars: its max and min on the amplitude–frequency diagram, its Poincaré points on the
+bifurcation diagram. Where a point solve (from rest, say) settles on another orbit than the branches, the stars
+stand off the curves: the coexisting attractor is seen, not only said.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import figures as F
+
+POINT_COLOR = "#111111"
+
+
+def _star(x, y, name: str, hover: str) -> dict:
+    return F._scatter(x, y, mode="markers", name=name,
+                      marker=dict(symbol="star", size=11, color="#ffd23f", line=dict(color=POINT_COLOR, width=1.2)),
+                      hovertemplate=hover + "<extra></extra>")
+
+
+def _widen(fig, values) -> None:
+    """Stretch a fixed y range to hold ``values`` (the builders set ranges from the sweeps alone)."""
+    y = fig.layout.get("yaxis", {}).get("range")
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    if y is None or v.size == 0:
+        return
+    lo, hi = min(y[0], float(v.min())), max(y[1], float(v.max()))
+    pad = 0.04 * (hi - lo) if (lo < y[0] or hi > y[1]) else 0.0
+    fig.update_layout(yaxis=dict(range=[lo - pad * (lo < y[0]), hi + pad * (hi > y[1])]))
+
+
+def point_on_amplitude(fig, resp, label: str):
+    """The point solve's max and min of x̄ at its speed."""
+    s = float(resp.speed)
+    fig.add_trace(_star([s, s], [resp.max, resp.min], f"point solve ({label})",
+                        f"point solve from {label}<br>Ω = %{{x:.3f}}<br>x̄ = %{{y:.3f}} × 2b"))
+    _widen(fig, [resp.max, resp.min])
+    return fig
+
+
+def point_on_bifurcation(fig, resp, label: str):
+    """The point solve's Poincaré points at its speed (the settled ones: the last up to 64)."""
+    px = np.asarray(resp.poincare_x, float)
+    px = px[np.isfinite(px)][-64:]
+    if px.size:
+        fig.add_trace(_star(np.full(px.size, float(resp.speed)), px, f"point solve ({label})",
+                            f"point solve from {label}<br>Ω = %{{x:.3f}}<br>x̄ = %{{y:.4f}} × 2b"))
+    return fig
+
+
+def separate_branches(fig):
+    """Backward lines drawn wide and light under the forward ones: where both branches coincide (no errors, no
+    hysteresis) the forward curve stays visible instead of hiding under the backward one drawn after it."""
+    back = [t for t in fig.data if t.get("line", {}).get("color") == F.BACKWARD and t.get("mode", "").startswith("lines")]
+    for t in back:
+        t["line"] = dict(t["line"], width=4.0)
+        t["opacity"] = min(float(t.get("opacity", 1.0)), 0.45)
+    ids = {id(t) for t in back}
+    fig.data = back + [t for t in fig.data if id(t) not in ids]  # drawn first: underneath
+    return fig
