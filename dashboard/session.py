@@ -36,6 +36,7 @@ from .settings import CUSTOM, case_from_settings, iso_tolerance_um, matching_gra
 from .state import Inbox, SessionState
 from .worker import Event, SolverWorker
 
+_clock = time.perf_counter  # submit → drawn, for the status (a test swaps it for a fake clock)
 _PICKER_FIELD = "Speed from diagram Ω"
 SWEEP_DEBOUNCE_S = 0.6  # a case change restarts the sweep only after the sliders rest this long
 PROGRESS_INTERVAL_S = 0.25  # at most 4 progress updates a second reach the browsers
@@ -289,7 +290,7 @@ class Session:
                                       key=("point", st.case, s.speed, init))
         st.point_case = st.case
         self.plots.follow_speed(s.speed)
-        st.point_submitted_s[gen] = time.perf_counter()
+        st.point_submitted_s[gen] = _clock()
         st.described[gen] = f"Ω = {s.speed:.3f}"
         st.forget_before(gen)
         self._settings_applied()
@@ -316,7 +317,7 @@ class Session:
         self.plots.set_busy("sweep", True)
         gen = self.lanes.sweep.submit("dashboard.jobs:sweep", req, key=("sweep", req))
         self.state.sweep_case = case
-        self.state.sweep_submitted_s[gen] = time.perf_counter()
+        self.state.sweep_submitted_s[gen] = _clock()
         self.state.forget_before(gen, lane="sweep")
         self._settings_applied()
 
@@ -336,14 +337,15 @@ class Session:
             t0 = st.point_submitted_s.pop(ev.gen, None)
             st.point_result = ev.result
             self._draw_point()
-            took = f"updated in {time.perf_counter() - t0:.1f} s" if t0 is not None else "updated"
-            if ev.cached:
-                took += " (a remembered result)"
-            elif not st.first_done:  # the first request also waited for the solver to start
-                took += " (the solver was starting)"
-            st.first_done = True
+            took = f"updated in {_clock() - t0:.1f} s" if t0 is not None else "updated"
             what = st.described.pop(ev.gen, f"Ω = {ev.result.response.speed:.3f}")
-            status.line.set(point=f"Plots: {took}, {what}", warning="; ".join(ev.result.warnings))
+            why = ""
+            if ev.cached:
+                why = " (a remembered result)"
+            elif not st.first_done:  # the first request also waited for the solver to start
+                why = " (the solver was starting)"
+            st.first_done = True
+            status.line.set(point=f"Plots: {took}, {what}{why}", warning="; ".join(ev.result.warnings))
             self.controls.rpm.content = rpm_text(ev.result, st.settings.speed)
             self._refresh_info()
         elif ev.kind == "error":
@@ -376,7 +378,7 @@ class Session:
                 status.show_progress(None)
                 t0 = st.sweep_submitted_s.pop(ev.gen, None)
                 how = " (a remembered result)" if ev.cached else (
-                    f" in {time.perf_counter() - t0:.1f} s" if t0 is not None else "")
+                    f" in {_clock() - t0:.1f} s" if t0 is not None else "")
                 status.line.set(sweep=f"Diagrams: sweep done{how}, {len(st.sweep_runs)} runs",
                                 sweep_warning="; ".join(ev.result.warnings))
                 self.plots.set_busy("sweep", False)

@@ -166,7 +166,7 @@ def test_an_export_goes_to_the_client_that_clicked(make):
     settle(s)
     (name, content), = client.downloads
     assert name == f"{s.case.name}.toml" and b"#% dashboard.speed = 1.0" in content
-    assert set(s.exempt_uuids()) == {h._impl.uuid for h in s.exports.handles()}
+    assert set(s.exempt_uuids()) == {h._impl.uuid for h in s.exports.handles() + [s.controls.reset_view]}
 
 
 def test_state_is_written_only_on_the_inbox_thread(make, monkeypatch):
