@@ -32,7 +32,7 @@ from .panels.plots import PlotsPanel
 from .panels.status import StatusPanel
 from .params import BY_KEY, ERROR_SOURCES, SETTINGS
 from .scene3d import GearScene
-from .settings import CUSTOM, case_from_settings, iso_tolerance_um, matching_grade, new_seed, settings_from_case
+from .settings import CUSTOM, base_tolerance_um, case_from_settings, iso_tolerance_um, matching_grade, new_seed, settings_from_case
 from .state import Inbox, SessionState
 from .worker import Event, SolverWorker
 
@@ -157,6 +157,7 @@ class Session:
         if kind == "preset":
             self._load_preset(str(c.value("preset")))
         elif kind == "case":
+            self._table_keeps_its_values()
             c.grade.value = matching_grade(st.case.pair, c.read_tolerance())
             self._case_changed()
             self._lock_table_widgets()
@@ -256,6 +257,24 @@ class Session:
             self.status.line.set(input_error="")
             self.marks.clear()
 
+    def _table_keeps_its_values(self) -> None:
+        """With the paper's table the tolerance and the seed are the preset's. viser 1.1.1 disables a slider's
+        track but not its number box, so a typed tolerance is put back, and said so at the field."""
+        c, st = self.controls, self.state
+        if str(c.value("error_source")) != ERROR_SOURCES["table"]:
+            return
+        fixed = st.settings.replace(tolerance_um=base_tolerance_um(st.base_case), seed=st.base_case.seed)
+        typed = [k for k in ("tolerance_um", "seed") if (c.read_tolerance() if k == "tolerance_um" else
+                                                        c.value(k)) != getattr(fixed, k)]
+        for key in typed:
+            c.restore(key, fixed)
+        was_table = st.settings.error_source == ERROR_SOURCES["table"]
+        if typed and was_table:  # typed while the table was on (not a switch back to the table)
+            reason = f"{BY_KEY[typed[0]].field} {table_locks_text()}"
+            st.inputs_at_error = c.raw_values()
+            self.marks.mark(c.widgets[typed[0]], reason)
+            self.status.set(input_error=reason)
+
     def _lock_table_widgets(self) -> None:
         """The paper's table ignores tolerance and seed: their widgets are disabled, saying why."""
         c = self.controls
@@ -291,7 +310,7 @@ class Session:
         st.point_case = st.case
         self.plots.follow_speed(s.speed)
         st.point_submitted_s[gen] = _clock()
-        st.described[gen] = f"Ω = {s.speed:.3f}"
+        st.described[gen] = f"T = {s.torque_Nm:g} N m, ζ = {s.damping_ratio:g}, Ω = {s.speed:.3f}"
         st.forget_before(gen)
         self._settings_applied()
         return True

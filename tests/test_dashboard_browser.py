@@ -127,8 +127,16 @@ def plot_d(page) -> str:
     return page.evaluate(f"() => document.querySelector('{PLOT_PATH}').getAttribute('d')")
 
 
+STATUS_JS = "([...document.querySelectorAll('b')].find(b => b.textContent === 'Status:')?.parentElement.innerText || '')"
+
+
 def status(page) -> str:
-    return page.locator("p", has_text="Status:").first.inner_text()
+    return page.evaluate(f"() => {STATUS_JS}")
+
+
+def wait_status(page, text: str, timeout_ms: int = 120_000) -> None:
+    """Until the status block holds ``text`` (not another text on the page: the pickers and badges name Ω too)."""
+    page.wait_for_function(f"(t) => {STATUS_JS}.includes(t)", arg=text, timeout=timeout_ms)
 
 
 def slider(page, label):
@@ -202,7 +210,7 @@ def test_sliders_update_plots_status_and_preset(server, browser, tmp_path_factor
     t_torque = latency_ms(page)
     page.wait_for_function("() => document.body.innerText.includes('T = 250 N m')")
     assert plot_d(page) != before
-    assert re.search(r"solved T = 250 N m, ζ = [\d.]+, Ω = [\d.]+ in \d+ ms", status(page))
+    assert re.search(r"Plots: updated in [\d.]+ s, T = 250 N m, ζ = [\d.]+, Ω = [\d.]+", status(page))
 
     # speed: click on the slider track (a slider release)
     root, box = slider(page, "Speed Ω")
@@ -213,7 +221,7 @@ def test_sliders_update_plots_status_and_preset(server, browser, tmp_path_factor
     t_speed = latency_ms(page)
     new_speed = float(box.input_value())
     assert f"{new_speed:.3f}" != f"{float(old_speed):.3f}"
-    page.wait_for_function(f"() => document.body.innerText.includes('Ω = {new_speed:.3f} in')")
+    wait_status(page, f"Ω = {new_speed:.3f}")
     assert plot_d(page) != before
     latencies = [t_torque, t_speed]
     for frac in (0.3, 0.45, 0.2):  # a few more releases (each to a new value) for the median
@@ -250,7 +258,7 @@ def test_sliders_update_plots_status_and_preset(server, browser, tmp_path_factor
     pick = page.locator("label", has_text="Speed from diagram Ω").first.get_attribute("for")
     page.locator(f'[id="{pick}"]').fill("1.25")
     page.get_by_role("button", name="Go to this speed").first.click()
-    page.wait_for_function("() => document.body.innerText.includes('Ω = 1.250 in')")
+    wait_status(page, "Ω = 1.250")
     assert float(slider(page, "Speed Ω")[1].input_value()) == 1.25
 
     # the setting exports as TOML that reopens as the same case (checked in test_dashboard_export too)
@@ -263,7 +271,10 @@ def test_sliders_update_plots_status_and_preset(server, browser, tmp_path_factor
     exported = load_case(path.rename(path.with_suffix(".toml")))
     assert exported.torque_Nm == 300.0 and exported.name == "cnh-28-43"
 
-    # ISO grade sets the tolerance; a new gear set draws a new seed; both solve again with generated errors
+    # generated errors (an explicit choice: the paper's table locks tolerance, grade and seed); the ISO grade sets
+    # the tolerance; a new gear set draws a new seed; both solve again with generated errors
+    page.locator("label", has_text="Error source").first.click()
+    page.get_by_role("option", name="generated from tolerance (seed)").click()
     page.locator("label", has_text="ISO 1328 grade").first.click()
     page.get_by_role("option", name="ISO 1328-1:1995 grade 8").click()
     page.wait_for_function("() => document.body.innerText.includes('Errors generated from the K-chart')")
@@ -282,7 +293,7 @@ def test_sliders_update_plots_status_and_preset(server, browser, tmp_path_factor
     page.wait_for_function("() => document.body.innerText.includes('T = 100 N m')")
     page.locator(f'[id="{pick}"]').fill("1.7")
     page.get_by_role("button", name="Go to this speed").first.click()
-    page.wait_for_function("() => document.body.innerText.includes('Ω = 1.700 in')")
+    wait_status(page, "Ω = 1.700")
     page.get_by_role("tab", name="Phase portrait").click()
     page.get_by_role("tab", name="Bifurcation").click()
     page.wait_for_function("() => document.body.innerText.includes('sweep done')", timeout=90_000)

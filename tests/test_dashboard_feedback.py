@@ -81,8 +81,13 @@ def test_the_error_source_is_an_explicit_choice_and_the_table_locks_the_toleranc
     assert tol.disabled and gui.input("Seed").disabled and "table is fixed" in tol.hint
     tol.user_sets(29.7, FakeClient())  # before: this silently swapped the table for a random K-chart draw
     settle(s)
-    assert pl.jobs[-1][2].spec.error_source == "table"
+    assert pl.jobs[-1][2].spec.error_source == "table" and tol.value == 8.0
+    assert "Refused: Involute tolerance (µm) the paper&#x27;s error table is fixed" in status(gui)
+    assert tol._impl.uuid in s.marks.html.content
     source.user_sets("generated from tolerance (seed)", FakeClient())
+    settle(s)
+    assert pl.jobs[-1][2].spec.error_source == "generated" and "Refused" not in status(gui)
+    tol.user_sets(29.7, FakeClient())
     settle(s)
     spec = pl.jobs[-1][2].spec
     assert spec.error_source == "generated" and spec.tolerance[0].involute_tolerance_m == pytest.approx(29.7e-6)

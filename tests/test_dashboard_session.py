@@ -95,7 +95,7 @@ def test_a_point_result_is_drawn_and_a_stale_one_is_not(make):
     settle(s)
     assert gears.responses == [result.response]
     assert s.plots.time.figure.to_dict()["data"], "the time history was drawn"
-    assert re.search(r"Plots: updated in [\d.]+ s, Ω = 1\.300", status(gui)), status(gui)
+    assert re.search(r"Plots: updated in [\d.]+ s, T = 470 N m, ζ = [\d.]+, Ω = 1\.300", status(gui)), status(gui)
     assert "rpm" in s.controls.rpm.content
 
 

@@ -15,7 +15,8 @@ def css_string(text: str) -> str:
     """``text`` as a quoted CSS string of plain characters and hex escapes."""
     out = []
     for ch in " ".join(str(text).split()):
-        out.append(ch if (ch.isascii() and (ch.isalnum() or ch == " ")) else f"\\{ord(ch):06x}")
+        # a hex escape swallows one following space: a space after it ends it, and the text's own spaces stay
+        out.append(ch if (ch.isascii() and (ch.isalnum() or ch == " ")) else f"\\{ord(ch):06x} ")
     return '"' + "".join(out) + '"'
 
 
@@ -49,7 +50,9 @@ class FieldMarks:
         for uuid, reason in self.marked.items():
             sel = f'[id="{uuid}"]'
             rules.append(f"{sel}, {sel} input {{ outline: 2px solid {RED}; outline-offset: 1px; border-radius: 4px; }}")
-            rules.append(f'label[for="{uuid}"] {{ color: {RED}; }}')
-            rules.append(f'label[for="{uuid}"]::after {{ content: {css_string(" refused: " + reason)}; '
-                         f"display: block; font-size: 0.8em; white-space: normal; }}")
+            rules.append(f'label[for="{uuid}"] {{ color: {RED}; position: relative; overflow: visible; }}')
+            # out of the flow (absolute): the note must not move the rows under it
+            rules.append(f'label[for="{uuid}"]::after {{ content: {css_string("refused: " + reason)}; '
+                         f"position: absolute; left: 0; top: 100%; z-index: 10; width: 17em; font-size: 0.72em; "
+                         f"line-height: 1.2; white-space: normal; background: rgba(255,255,255,0.92); }}")
         self.html.content = f"<style>{' '.join(rules)}</style>" if rules else ""
