@@ -75,7 +75,7 @@ class Session:
         self._sweep_timer: threading.Timer | None = None
         base = library.load(preset)
         settings = settings_from_case(base, preset, speed)
-        sweep_view = {k: v for k, v in (view or {}).items() if k.startswith("sweep_")}
+        sweep_view = {k: v for k, v in (view or {}).items() if k.startswith("sweep_") or k == "start_from"}
         if sweep_view:  # from an exported setting file
             settings = settings.replace(**sweep_view).validated()
         self.state = SessionState(base_case=base, case=base, settings=settings)
@@ -259,9 +259,15 @@ class Session:
 
     def _table_keeps_its_values(self) -> None:
         """With the paper's table the tolerance and the seed are the preset's. viser 1.1.1 disables a slider's
-        track but not its number box, so a typed tolerance is put back, and said so at the field."""
+        track but not its number box, so a typed tolerance is put back, and said so at the field (a value out of
+        range is refused as such by the reading that follows)."""
         c, st = self.controls, self.state
         if str(c.value("error_source")) != ERROR_SOURCES["table"]:
+            return
+        try:
+            BY_KEY["tolerance_um"].validate(c.read_tolerance())
+            BY_KEY["seed"].validate(c.value("seed"))
+        except InputError:
             return
         fixed = st.settings.replace(tolerance_um=base_tolerance_um(st.base_case), seed=st.base_case.seed)
         typed = [k for k in ("tolerance_um", "seed") if (c.read_tolerance() if k == "tolerance_um" else
@@ -336,8 +342,6 @@ class Session:
         self.plots.set_busy("sweep", True)
         gen = self.lanes.sweep.submit("dashboard.jobs:sweep", req, key=("sweep", req))
         self.state.sweep_case = case
-        self.state.sweep_submitted_s[gen] = _clock()
-        self.state.forget_before(gen, lane="sweep")
         self._settings_applied()
 
     def _settings_applied(self) -> None:
@@ -395,9 +399,8 @@ class Session:
             self.plots.show_notable(st.sweep_runs)
             if final:
                 status.show_progress(None)
-                t0 = st.sweep_submitted_s.pop(ev.gen, None)
-                how = " (a remembered result)" if ev.cached else (
-                    f" in {_clock() - t0:.1f} s" if t0 is not None else "")
+                # the worker's own time for the sweep (the point lane's wall time would include the queue)
+                how = " (a remembered result)" if ev.cached else f" in {ev.seconds:.1f} s"
                 status.line.set(sweep=f"Diagrams: sweep done{how}, {len(st.sweep_runs)} runs",
                                 sweep_warning="; ".join(ev.result.warnings))
                 self.plots.set_busy("sweep", False)

@@ -96,9 +96,12 @@ def case_from_settings(base, settings: "Settings"):
         raise InputError(BY_KEY["error_source"].field, "'paper table': this preset has no published error "
                                                        "table; choose 'generated from tolerance (seed)'")
     source = "generated" if generated else "table"
-    if source != base.error_source:
+    # the GUI reads a preset without a table as "generated": only a choice that differs from that reading, or
+    # errors switched on, changes the Case (so settings_from_case → case_from_settings gives the preset back)
+    chosen = settings.error_source != _FROM_CASE["error_source"](base) or settings.errors_enabled
+    if chosen and source != base.error_source:
         changes["error_source"] = source
-    if generated and (tuple(settings.tolerance_um) != base_tolerance_um(base) or base.tolerance is None):
+    if chosen and generated and (tuple(settings.tolerance_um) != base_tolerance_um(base) or base.tolerance is None):
         old = base.tolerance or (GearTolerance(1e-6, DEFAULT_RELIEF_TOLERANCE_M),) * 2
         changes["tolerance"] = tuple(replace(t, involute_tolerance_m=v * 1e-6)
                                      for t, v in zip(old, settings.tolerance_um))

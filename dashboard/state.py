@@ -32,19 +32,18 @@ class SessionState:
     inputs_at_error: tuple = ()  # the widgets' raw values when an input was last refused
     marker_dirty: bool = False  # the diagrams' speed marker must follow the next point result
     first_done: bool = False  # the first point result (it also waited for the solver's start-up)
-    # generation -> perf_counter at submit, one dict per lane: both lanes count generations from 1, so one shared
-    # dict let a sweep's submit overwrite a point's and the status reported the wrong time
+    # point generation -> perf_counter at submit. The point lane's only: both lanes count generations from 1, and a
+    # dict shared with the sweeps let a sweep's submit overwrite a point's (the status then gave a wrong time)
     point_submitted_s: dict = field(default_factory=dict)
-    sweep_submitted_s: dict = field(default_factory=dict)
     point_case: object = None  # the Case of the newest point request (its result is for it)
     sweep_case: object = None  # the Case of the newest sweep request
     start_note: str = ""  # where the newest point solve started from (rest, a branch's state)
     described: dict = field(default_factory=dict)  # point generation -> "T = …, ζ = …, Ω = …"
     last_progress_s: float = 0.0  # monotonic time of the last progress update sent to the browsers
 
-    def forget_before(self, gen: int, keep: int = 200, lane: str = "point") -> None:
-        """Stale generations never report back: drop their bookkeeping (of that lane)."""
-        for d in ((self.point_submitted_s, self.described) if lane == "point" else (self.sweep_submitted_s,)):
+    def forget_before(self, gen: int, keep: int = 200) -> None:
+        """Stale point generations never report back: drop their bookkeeping."""
+        for d in (self.point_submitted_s, self.described):
             for g in [g for g in d if g < gen - keep]:
                 del d[g]
 

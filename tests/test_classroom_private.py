@@ -6,6 +6,7 @@ time): the figures are printed for the report. Also: sandboxes are independent, 
 over ``--max-clients`` gets the "full" notice.
 """
 import asyncio
+import re
 import sys
 import time
 from pathlib import Path
@@ -41,7 +42,7 @@ async def _sweeps(c, index: int, t_end: float, points: int) -> list[float]:
             break
         took.append(time.perf_counter() - t0)
         done = [m for _, _, m in c.markdown_updates[n:] if "sweep done" in m][-1]
-        compute.append(float(done.split("sweep done (")[1].split(", ")[1].split(" s)")[0]))
+        compute.append(float(re.search(r"sweep done in ([\d.]+) s", done).group(1)))
         j += 1
     return took
 

@@ -30,9 +30,12 @@ def test_gui_changes_map_to_case_fields(base):
     c = case_from_settings(base, s.replace(torque_Nm=200.0, damping_ratio=0.05, smoothing=True))
     assert (c.torque_Nm, c.damping_ratio, c.error_source) == (200.0, 0.05, "table")
     assert c.smoothing_alpha_per_m == 1e8
-    c = case_from_settings(base, s.replace(seed=42))  # a new gear set: errors now generated from tolerance + seed
+    # the error source is an explicit choice: a seed or a tolerance alone no longer swaps the paper's table
+    assert case_from_settings(base, s.replace(seed=42)).error_source == "table"
+    gen = s.replace(error_source="generated from tolerance (seed)")
+    c = case_from_settings(base, gen.replace(seed=42))
     assert c.seed == 42 and c.error_source == "generated"
-    c = case_from_settings(base, s.replace(tolerance_um=(12.0, 13.0)))
+    c = case_from_settings(base, gen.replace(tolerance_um=(12.0, 13.0)))
     assert [t.involute_tolerance_m for t in c.tolerance] == pytest.approx([12e-6, 13e-6])
     assert c.tolerance[0].relief_tolerance_m == base.tolerance[0].relief_tolerance_m
     assert c.error_source == "generated"
@@ -79,7 +82,8 @@ def test_setting_toml_reopens_exactly(base, tmp_path):
     from solver.load import load_model
 
     s = settings_from_case(base, "cnh-28-43", 1.234).replace(seed=987654321, sweep_points=77,
-                                                              sweep_direction="backward", torque_Nm=321.0)
+                                                              sweep_direction="backward", torque_Nm=321.0,
+                                                              error_source="generated from tolerance (seed)")
     case = case_from_settings(base, s)
     path = tmp_path / "mine.toml"
     path.write_text(setting_toml(case, s))
@@ -87,7 +91,7 @@ def test_setting_toml_reopens_exactly(base, tmp_path):
     assert again == case and again.seed == 987654321 and again.error_source == "generated"
     view = read_dashboard_comments(path.read_text())
     assert view == {"speed": 1.234, "sweep_start": s.sweep_start, "sweep_stop": s.sweep_stop, "sweep_points": 77,
-                    "sweep_direction": "backward", "sweep_reference": True}
+                    "sweep_direction": "backward", "sweep_reference": True, "start_from": "rest"}
     assert load_model(str(path)) == case.to_model()  # what `python -m solver ... FILE` builds
 
 

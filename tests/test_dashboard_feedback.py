@@ -15,7 +15,7 @@ from test_dashboard_session import make, settle, status  # noqa: F401  (the fixt
 def test_point_and_sweep_lanes_time_their_own_requests(make, monkeypatch):
     """Both lanes number their requests from 1: with one shared timing dict the sweep's submit overwrote the
     point's and the status reported the wrong time."""
-    clock = iter([100.0, 150.0, 160.0, 1000.0])  # point submit, sweep submit, point result, spare
+    clock = iter([100.0, 160.0, 1000.0])  # point submit, point result, spare (the sweep lane does not share it)
     monkeypatch.setattr(session_mod, "_clock", lambda: next(clock))
     s, gui, pl, sl, _ = make()
     (gen_p, _, req), = pl.jobs

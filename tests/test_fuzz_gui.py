@@ -6,6 +6,7 @@ an exception, and a value that is out of range shows a message in the status lin
 valid value still produces a new plot (the server keeps serving). The counts are printed for the report.
 """
 import sys
+import re
 import time
 from pathlib import Path
 
@@ -37,7 +38,7 @@ def server():
 
 
 def _refusals(markdown: str) -> set[str]:
-    return {line.strip() for line in markdown.splitlines() if "⛔" in line}
+    return set(re.findall(r"Refused: [^<]*", markdown))
 
 
 @pytest.mark.timeout(420)
@@ -122,15 +123,15 @@ def test_refused_value_stays_shown_until_the_inputs_change(server):
         original = points.value
 
         loop.run(client.set_value(points.uuid, float("nan")))
-        assert loop.wait(lambda: "⛔ Points" in client.status(), 60), client.status()
+        assert loop.wait(lambda: "Refused: Points" in client.status(), 60), client.status()
         n_md = len(client.markdown_updates)
         loop.run(client.click(apply.uuid))  # re-runs the unchanged sweep settings (answered from the cache)
         assert loop.wait(lambda: "sweep done" in client.status() and len(client.markdown_updates) > n_md, 60)
         time.sleep(0.5)
-        assert "⛔ Points must be a whole number" in loop.call(client.status)
+        assert "Refused: Points must be a whole number" in loop.call(client.status)
         loop.run(client.set_value(points.uuid, float(original) + 2))  # a valid new value, then Apply
         loop.run(client.click(apply.uuid))
-        assert loop.wait(lambda: "⛔" not in client.status(), 60), client.status()
+        assert loop.wait(lambda: "Refused" not in client.status(), 60), client.status()
         loop.run(client.set_value(points.uuid, original))
         loop.run(client.click(apply.uuid))
     finally:
