@@ -97,8 +97,12 @@ class GearScene:
             add(sc.add_label(f"{r}/label_pinion", f"pinion (driver), z = {kin.z1}",
                              position=(0.0, -1.15 * pair.pinion.tip_radius_m, z_front)))
             add(sc.add_label(f"{r}/label_wheel", f"gear, z = {kin.z2}", position=(kin.a, -top, z_front)))
-            add(sc.add_label(f"{r}/label_loa", "line of action", position=(*t2, z_front)))
-            nodes["state"] = sc.add_label(f"{r}/state", STATE_TEXT[1], position=(*(0.5 * (a_pt + e_pt)), 2 * z_front))
+            # both labels off the mesh zone (they covered the teeth in contact): the line of action's beyond T2
+            # along the line, the contact state above the pair, over the middle of the path of contact
+            t1a, t2a = np.asarray(t1, float), np.asarray(t2, float)
+            add(sc.add_label(f"{r}/label_loa", "line of action", position=(*(t2a + 0.35 * (t2a - t1a)), z_front)))
+            mid_x = float(0.5 * (a_pt[0] + e_pt[0]))
+            nodes["state"] = sc.add_label(f"{r}/state", STATE_TEXT[1], position=(mid_x, top, 2 * z_front))
             add(nodes["state"])
             self._nodes, self._kin = nodes, kin
             self._last_state, self._hl_cache = None, {}
