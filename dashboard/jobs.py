@@ -24,6 +24,7 @@ _MODEL_CACHE_SIZE = 16
 class PointRequest:
     spec: object  # Case or Model
     speed: float
+    initial_state: tuple | None = None  # (z, z') at τ = 0; None: the static equilibrium (rest)
 
 
 @dataclass(frozen=True)
@@ -49,6 +50,12 @@ class PointResult:
     lyapunov: float = float("nan")  # λ₁ per mesh period of the attractor (dashboard.chaos.point_chaos)
     lyapunov_error: float = float("nan")
     zero_one: float = float("nan")  # the 0-1 test's K
+    error_rms: float = 0.0  # rms of the composite error ē of the solved model, × 2b (error_rms_um: in µm)
+
+    @property
+    def error_rms_um(self) -> float | None:
+        """The rms in µm (None for a dimensionless model: no 2b to scale by)."""
+        return None if self.scale is None else self.error_rms * self.scale.backlash_m * 1e6
 
 
 @dataclass
@@ -132,10 +139,15 @@ def point(req: PointRequest, ctx=None) -> PointResult:
     t0 = time.perf_counter()
     from .chaos import point_chaos
 
-    resp = simulate(model, float(req.speed))
+    resp = simulate(model, float(req.speed), initial_state=req.initial_state)
     lam, err, k = point_chaos(model, resp) if resp.status != "unbounded" else (float("nan"),) * 3
     return PointResult(resp, model.scale, model.load, t_model, time.perf_counter() - t0, response_warnings(resp),
-                       model, lam, err, k)
+                       model, lam, err, k, error_rms(model))
+
+
+def error_rms(model: Model) -> float:
+    """rms of ē = Σ E_j cos(jΩτ/N_e − γ_j) over its period: √(Σ E_j²/2) (harmonics of distinct frequency)."""
+    return float(np.sqrt(sum(a * a for a, _ in model.error) / 2.0))
 
 
 def section(req, ctx=None):

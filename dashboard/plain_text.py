@@ -17,6 +17,7 @@ import re
 
 MAX_CHARS = 200  # why: a refusal message or a name; anything longer is cut (and the markdown stays small)
 _PUNCTUATION = re.compile(r"""([!"#$%&'()*+,\-./:;<=>?@\[\\\]^_`{|}~])""")  # CommonMark's escapable set
+_HTML_UNSAFE = re.compile(r"""[&<>"'!\[\]()\\`]""")  # markup, escapes, and viser's image regex
 _CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f\u2028\u2029\u200b-\u200f\u202a-\u202e\u2066-\u2069]+")
 
 
@@ -28,6 +29,18 @@ def plain(text, max_chars: int = MAX_CHARS) -> str:
         s = s[:max_chars] + "…"
     s = _CONTROL.sub(" ", s)
     return _PUNCTUATION.sub(r"\\\1", s)
+
+
+def plain_html(text, max_chars: int = MAX_CHARS) -> str:
+    """``text`` as HTML text (inside an HTML block of a markdown element, where backslash escapes do not apply):
+    cut and cleaned as in :func:`plain`, then written as numeric character references where a character could
+    start markup (``& < > " '``), a backslash or code escape (``\\ ` ``), or viser's image regex (``! [ ] ( )``):
+    no tag or entity of the client's survives, and ``![`` never occurs."""
+    s = text if isinstance(text, str) else str(text)
+    if len(s) > max_chars:
+        s = s[:max_chars] + "…"
+    s = _CONTROL.sub(" ", s)
+    return _HTML_UNSAFE.sub(lambda m: f"&#{ord(m.group(0))};", s)
 
 
 def shown(value, max_chars: int = 40) -> str:

@@ -3,7 +3,9 @@
 What a user does (move a slider, type a bad value, switch preset, export) and what the solver answers (results,
 stale results, errors) go in; what the panels show and what the lanes are asked comes out.
 """
+import re
 import threading
+import time
 
 import pytest
 
@@ -45,10 +47,12 @@ def settle(s) -> None:
 
 
 def status(gui) -> str:
-    """The status line as a browser shows it ([0] is the title line): echoed text is backslash-escaped markdown."""
+    """The status block's text as a browser shows it ([0] is the title line): echoed text arrives escaped
+    (backslashes in markdown, character references in HTML)."""
+    import html
     import re
 
-    return re.sub(r"\\(.)", r"\1", gui.markdowns[1].content)
+    return html.unescape(re.sub(r"\\(.)", r"\1", gui.markdowns[1].content))
 
 
 def test_every_parameter_has_its_widget_by_key_with_the_tables_label(make):
@@ -92,12 +96,12 @@ def test_a_point_result_is_drawn_and_a_stale_one_is_not(make):
     result = point(PointRequest(s.case, 1.3))
     pl.answer(first_gen, point(req))  # the answer to the superseded request arrives late
     settle(s)
-    assert gears.responses == [] and "solved" not in status(gui)
+    assert gears.responses == [] and "updated" not in status(gui)
     pl.answer(pl.latest_gen, result)
     settle(s)
     assert gears.responses == [result.response]
     assert s.plots.time.figure.to_dict()["data"], "the time history was drawn"
-    assert "solved T = 470 N m" in status(gui) and "Ω = 1.300" in status(gui)
+    assert re.search(r"Plots: updated in [\d.]+ s, T = 470 N m, ζ = [\d.]+, Ω = 1\.300", status(gui)), status(gui)
     assert "rpm" in s.controls.rpm.content
 
 
@@ -166,9 +170,12 @@ def test_an_export_goes_to_the_client_that_clicked(make):
     client = FakeClient()
     gui.input("Setting (TOML)").user_clicks(client)
     settle(s)
+    deadline = time.monotonic() + 10.0  # the file is built and sent on the server's one export thread
+    while not client.downloads and time.monotonic() < deadline:
+        time.sleep(0.02)
     (name, content), = client.downloads
     assert name == f"{s.case.name}.toml" and b"#% dashboard.speed = 1.0" in content
-    assert set(s.exempt_uuids()) == {h._impl.uuid for h in s.exports.handles()}
+    assert set(s.exempt_uuids()) == {h._impl.uuid for h in s.exports.handles() + [s.controls.reset_view]}
 
 
 def test_state_is_written_only_on_the_inbox_thread(make, monkeypatch):

@@ -10,6 +10,7 @@ dashboard. Every test here failed on 4acdbe2 (before dashboard/classroom/firewal
 11 crafted values of the wrong type to every input (shared and the own presenter panel): no traceback
 """
 import asyncio
+import html
 import sys
 import time
 from pathlib import Path
@@ -125,7 +126,7 @@ def test_markdown_echo_never_reads_a_server_file(dash, presenter, tmp_path_facto
     for c in (presenter, viewer):
         shown = loop.call(lambda: [m for _, _, m in c.markdown_updates])
         assert not [m for m in shown if "data:image" in m or "base64" in m]
-    assert str(secret) in viewer.status().replace("\\", "")  # shown, as text
+    assert str(secret) in html.unescape(viewer.status().replace("\\", ""))  # shown, as text
     secret.unlink()
     Path(folder).rmdir()
 

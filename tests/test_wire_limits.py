@@ -234,6 +234,26 @@ def test_plain_text_defeats_vipers_image_regex(tmp_path):
     assert "\n" not in plain("a\nb\r\n# heading")
 
 
+def test_plain_html_defeats_vipers_image_regex_and_renders_as_the_text(tmp_path):
+    """The status block is an HTML block inside markdown: there, backslash escapes do not apply."""
+    import html
+
+    import imageio.v3 as iio
+    import numpy as np
+    from viser._gui_handles import _parse_markdown
+
+    from dashboard.plain_text import plain_html
+
+    png = tmp_path / "s.png"
+    iio.imwrite(png, np.zeros((2, 2, 3), dtype=np.uint8))
+    attack = f"![x]({png}) <img src=x onerror=alert(1)> &amp; \\` it's"
+    out = plain_html(attack)
+    assert "![" not in out and "<" not in out and not set("[]()`\\'\"") & set(out)
+    assert _parse_markdown(out, None) == out  # viser's regex finds nothing to resolve
+    assert html.unescape(out) == attack  # a browser shows exactly the text
+    assert len(html.unescape(plain_html("x" * 10_000))) <= 201
+
+
 def test_rate_limited_log_counts_what_it_left_out():
     from dashboard.classroom.rate_log import RateLimitedLog
 
