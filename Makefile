@@ -9,6 +9,9 @@ $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(VENV)/bin/python -m pip install --quiet --upgrade pip
 	$(VENV)/bin/python -m pip install --quiet -e '.[test]'
+	@# compile the solver's numba kernels into the cache the dashboard and the tests use (a cold compile takes
+	@# 15-40 s; the first `make dashboard` then loads them in ~1 s). The stale-cache guard in solver/jit.py keeps it right.
+	NUMBA_CACHE_DIR=$(CURDIR)/.numba_cache $(VENV)/bin/python -m solver.precompile
 	touch $(STAMP)
 
 dashboard: $(STAMP)  ## start the dashboard on the default preset (http://127.0.0.1:8080)

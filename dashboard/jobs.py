@@ -86,14 +86,10 @@ def model_of(spec) -> tuple[Model, float]:
 
 
 def warmup() -> None:
-    """Compile (or load from numba's cache) the kernels the dashboard uses, on a small model."""
-    from solver.simulate import simulate
-    from solver.sweep import sweep
+    """Compile (or load from numba's cache) the kernels the dashboard uses: the same set the install step caches."""
+    from solver.precompile import warm_kernels
 
-    m = Model(damping_ratio=0.05, load=0.2, stiffness=((0.1, 0.0),), error=((0.01, 0.0),), backside_phase=1.0)
-    simulate(m, 1.0)
-    simulate(m.replace(smoothing=50.0), 1.0)
-    sweep(m, [0.8, 1.0], "forward", progress=lambda d, t: None, should_stop=lambda: False)
+    warm_kernels()
 
 
 def response_warnings(resp) -> list[str]:

@@ -4,6 +4,11 @@ Geometry is sent once per gear pair; the animation thread then sets only orienta
 message) and, when the contact state changes, the highlight colours and visibility. Everything it touches is a
 viser handle, and viser queues handle updates thread-safely; the per-frame assignments sit in ``atomic()`` so
 both gears land in the same websocket window.
+
+The animation never slows an answer: in viser's client a scene message queues a 3D frame, and GUI messages (the
+plots) queued behind it wait for that frame; in software WebGL a frame takes 0.1-0.7 s. So the session holds the
+animation while a request is on its way (``hold``) and lifts it when the answer is drawn (``resume``); while a
+slider is dragged the requests follow one another and the gears stay still.
 """
 from __future__ import annotations
 
@@ -19,6 +24,10 @@ PINION_RGB, GEAR_RGB = (120, 160, 225), (225, 190, 125)  # light: no environment
 STATE_RGB = {1: (40, 170, 80), 0: (240, 190, 0), -1: (220, 40, 40)}
 STATE_TEXT = {1: "drive-side contact", 0: "CONTACT LOSS (free flight in the backlash)", -1: "BACKSIDE IMPACT"}
 MAX_PAIRS = 3  # contact ratio < 3 for any spur pair
+HOLD_MAX_S = 5.0  # a request's hold lapses by itself after this long: a lost or failed answer must not stop the gears
+# After an answer is drawn the gears wait this long before the next scene message: the plots' messages reach the
+# browser alone and are applied at once, not behind a 3D frame; the next slider move usually comes within it.
+RESUME_AFTER_S = 0.5
 
 
 class GearScene:
@@ -49,6 +58,7 @@ class GearScene:
         self._last_state = None
         self._flash_until = 0.0
         self._flash_state = 1
+        self._hold_until = 0.0  # time.monotonic() before which no animation frame is sent
         self.frames = 0
 
     # --- content ---
@@ -102,7 +112,7 @@ class GearScene:
             add(nodes["state"])
             self._nodes, self._kin = nodes, kin
             self._last_state, self._hl_cache = None, {}
-        self._apply_frame(time.monotonic())
+        self._apply_frame(time.monotonic(), force=True)
 
     def set_response(self, resp) -> None:
         """Animate this point solve (a Response): its z̄ = x̄ − ē and contact state, looped over its record."""
@@ -121,6 +131,22 @@ class GearScene:
         # With the animation off the view stays as it is: a scene update makes the browser render 3D frames, and
         # the GUI messages behind it (the plots) wait for those frames.
 
+    # --- pausing while an answer is on its way ---
+    def hold(self, seconds: float = HOLD_MAX_S) -> None:
+        """Send no animation frame for up to ``seconds`` (a request is on its way). Under the frame lock: once
+        this returns no frame is being sent, and none will be until ``resume`` or the timeout."""
+        with self._lock:
+            self._hold_until = max(self._hold_until, time.monotonic() + seconds)
+
+    def resume(self, after_s: float = RESUME_AFTER_S) -> None:
+        """The answer is drawn: animate again ``after_s`` from now."""
+        with self._lock:
+            self._hold_until = time.monotonic() + after_s
+
+    @property
+    def held(self) -> bool:
+        return time.monotonic() < self._hold_until
+
     # --- animation ---
     def start(self) -> None:
         if self._thread is None:
@@ -138,7 +164,7 @@ class GearScene:
         while not self._stop.is_set():
             now = time.monotonic()
             dt, last = now - last, now
-            if self.animate:
+            if self.animate and not self.held:  # held: the gears stand still, and resume where they stopped
                 self._cycles += dt * self.rate_cycles_per_s
                 try:
                     self._apply_frame(now)
@@ -146,7 +172,7 @@ class GearScene:
                     print(f"[dashboard] animation frame skipped: {exc!r}")
                 time.sleep(max(0.0, period - (time.monotonic() - now)))
             else:
-                time.sleep(0.1)
+                time.sleep(min(0.1, period))
 
     def state_at(self, cycles: float):
         """(z̄, contact state, z̄ mean) at an animation time in mesh cycles (looping over the record)."""
@@ -158,10 +184,11 @@ class GearScene:
         state = int(data["contact"][i]) if data["contact"] is not None else (1 if data["z"][i] > 0.5 else 0)
         return float(data["z"][i]), state, data["z_mean"]
 
-    def _apply_frame(self, now: float) -> None:
+    def _apply_frame(self, now: float, *, force: bool = False) -> None:
+        """Set the poses for the animation time; skipped while held unless ``force`` (a new gear pair's pose)."""
         with self._lock:
             kin, nodes = self._kin, self._nodes
-            if kin is None:
+            if kin is None or (not force and now < self._hold_until):
                 return
             z_bar, state, z_mean = self.state_at(self._cycles)
             theta1 = kin.pinion_angle(self._cycles)

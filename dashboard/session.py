@@ -31,6 +31,7 @@ from .params import BY_KEY, SETTINGS
 from .scene3d import GearScene
 from .settings import CUSTOM, case_from_settings, iso_tolerance_um, matching_grade, new_seed, settings_from_case
 from .state import Inbox, SessionState
+from .warmup_status import WarmupStatus
 from .worker import Event, SolverWorker
 
 SWEEP_DEBOUNCE_S = 0.6  # a case change restarts the sweep only after the sliders rest this long
@@ -74,6 +75,7 @@ class Session:
             settings = settings.replace(**sweep_view).validated()
         self.state = SessionState(base_case=base, case=base, settings=settings)
         self.inbox = Inbox("session")
+        self._warmup: WarmupStatus | None = None  # the countdown while the solver compiles (inbox thread)
         self.lanes: Lanes = lanes_factory(lambda ev: self.inbox.post(self._on_point_event, ev),
                                           lambda ev: self.inbox.post(self._on_sweep_event, ev))
         gui.add_markdown("**spurdyn** · spur gear pair with backlash, mesh stiffness and profile errors "
@@ -132,9 +134,20 @@ class Session:
 
     # --- everything below runs on the inbox thread ---
     def _start(self) -> None:
+        ready = getattr(self.lanes.point, "ready", None)  # a SolverWorker still compiling: count down on the page
+        if ready is not None and not ready.is_set():
+            self._warmup = WarmupStatus(lambda text: self.inbox.post(self._show_warmup, text)).start()
         self._refresh_info()
         self._request_point()
         self._request_sweep()
+
+    def _show_warmup(self, text: str) -> None:
+        if self._warmup is not None and not self._warmup.is_done:  # a tick posted before the solver got ready
+            self.status.set(ready=text)
+
+    def _warmup_done(self) -> None:
+        if self._warmup is not None and not self._warmup.is_done:
+            self._warmup.done()
 
     def _snap_back(self) -> None:
         self.controls.show(self.state.settings, grade=str(self.controls.grade.value))
@@ -249,6 +262,7 @@ class Session:
         s = st.settings
         self._clear_errors()
         self.status.set(point=f"solving Ω = {s.speed:.3f}…")
+        self.gears.hold()  # no 3D frame in the browser's queue ahead of the answer (dashboard/scene3d.py)
         gen = self.lanes.point.submit("dashboard.jobs:point", PointRequest(st.case, s.speed),
                                       key=("point", st.case, s.speed))
         self.plots.follow_speed(s.speed)
@@ -302,6 +316,7 @@ class Session:
                 how += f", model {ev.result.model_seconds * 1e3:.0f} ms"
             if not st.first_done:  # the first request also waited for the solver's warm-up
                 st.first_done, how = True, how + ", incl. solver start-up"
+                self._warmup_done()
             what = st.described.pop(ev.gen, f"Ω = {ev.result.response.speed:.3f}")
             status.line.set(point=f"solved {what}{took} ({how})", warning="; ".join(ev.result.warnings))
             self.controls.rpm.content = rpm_text(ev.result, st.settings.speed)
@@ -311,6 +326,7 @@ class Session:
         elif ev.kind == "restarted":
             status.line.set(error=f"solver restarted: {ev.message}")
         elif ev.kind == "ready":
+            self._warmup_done()
             status.line.set(ready=f"solver ready (warm-up {ev.seconds:.1f} s)" +
                             (f"; {ev.message}" if ev.message else ""))
         status.show()
@@ -362,6 +378,7 @@ class Session:
             self.state.marker_dirty = False
             self._flush()
             self._redraw_sweeps()
+        self.gears.resume()
 
     def _redraw_sweeps(self) -> None:
         st = self.state
@@ -384,6 +401,8 @@ class Session:
             client.send_file_download(filename, content, save_immediately=True)
 
     def close(self) -> None:
+        if self._warmup is not None:
+            self._warmup.cancel()
         self.gears.stop()
         if self._sweep_timer is not None:
             self._sweep_timer.cancel()

@@ -4,13 +4,34 @@ numba's on-disk cache (cache=True) keys each compiled function on its own source
 one another across solver/coefficients.py, rk4.py, switching.py, smooth.py, periodicity.py and runner.py, so
 after an edit in one file the cached code of the others would be stale. :func:`drop_stale_cache` keeps a hash of
 all of them next to the cache and drops every kernel module's cached code when it changes.
+
+numba raises at decoration time (RuntimeError "no locator available") when none of its cache folders can be
+written: NUMBA_CACHE_DIR, the source tree's __pycache__, the user's cache. A read-only install then compiles in
+memory instead (``CACHING`` False), which costs the compile time in every process but works.
 """
 from __future__ import annotations
 
 import hashlib
 from pathlib import Path
 
-JIT = dict(cache=True, nogil=True, error_model="numpy")
+
+def _probe():  # never compiled: only its cache locator is looked up
+    return 0
+
+
+def _can_cache() -> bool:
+    """True if numba finds a writable cache folder for a function of this package (same locators as the kernels)."""
+    import numba
+
+    try:
+        numba.njit(cache=True)(_probe)
+    except RuntimeError:
+        return False
+    return True
+
+
+CACHING = _can_cache()
+JIT = dict(cache=CACHING, nogil=True, error_model="numpy")
 # Kernels that allocate nothing are compiled without numba's reference counting: a function that merely *contains*
 # a call passing arrays gets atomic incref/decref on every call (measured: 3 ns -> 60-200 ns a step).
 HOT = dict(JIT, _nrt=False)
@@ -18,11 +39,16 @@ HOT = dict(JIT, _nrt=False)
 KERNEL_MODULES = ("coefficients", "rk4", "switching", "smooth", "periodicity", "runner")
 
 
+def source_hash() -> str:
+    """SHA-1 of the kernel modules' sources together: the stamp the cache is valid for."""
+    here = Path(__file__).parent
+    return hashlib.sha1(b"".join((here / f"{m}.py").read_bytes() for m in KERNEL_MODULES)).hexdigest()
+
+
 def drop_stale_cache(any_dispatcher) -> None:
     """Delete the cached kernels of every module in KERNEL_MODULES if any of their sources changed."""
-    here = Path(__file__).parent
     try:
-        src = hashlib.sha1(b"".join((here / f"{m}.py").read_bytes() for m in KERNEL_MODULES)).hexdigest()
+        src = source_hash()
         folder = Path(any_dispatcher._cache._cache_path)
         stamp = folder / "solver-kernels.sha1"
         if stamp.exists() and stamp.read_text() == src:

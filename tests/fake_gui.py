@@ -130,6 +130,8 @@ class FakeGears:
         self.animate, self.rate_cycles_per_s, self.magnification = True, 0.5, 20.0
         self.pairs, self.responses = [], []
         self.running = False
+        self.held = False  # GearScene.hold() until resume()
+        self.holds = 0
 
     def set_pair(self, pair):
         self.pairs.append(pair)
@@ -139,6 +141,12 @@ class FakeGears:
 
     def start(self):
         self.running = True
+
+    def hold(self, seconds=5.0):
+        self.held, self.holds = True, self.holds + 1
+
+    def resume(self, after_s=0.5):
+        self.held = False
 
     def stop(self):
         self.running = False
