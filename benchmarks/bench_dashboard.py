@@ -1,13 +1,19 @@
-"""Dashboard timings in a real browser: slider release → time-history redraw, payload sizes, server CPU.
+"""Dashboard timings in a real browser: slider release → redraw with the 3D animation on and off, payload sizes,
+page frame rate, server CPU per client.
 
-    .venv/bin/python benchmarks/bench_dashboard.py [--clicks 12] [--idle-s 20]
+    .venv/bin/python benchmarks/bench_dashboard.py [--clicks 12] [--idle-s 20] [--readers 1,5,10] [--root DIR]
 
-Starts run_dashboard.py (animation off) on a free port, drives headless Chromium (Debian's /usr/bin/chromium
-through Playwright), and prints:
-- release → redraw latency (ms) of the time-history plot after clicks on the speed slider (median, p90), and the
-  baseline measured in the same run: the solver's own point solve (simulate) of the same case, as a ratio;
-- websocket bytes per update and of the first load;
-- server CPU (% of one core, the server and its two solver processes) idle with one browser, animation off and on.
+Starts run_dashboard.py (animation ON, the default) on a free port, drives headless Chromium (Debian's
+/usr/bin/chromium through Playwright; software WebGL, SwiftShader) and prints, for the animation on and then off in
+the same run (and as the ratio on/off):
+- slider release → time-history redraw and → every visible plot redrawn (the time history and the
+  amplitude–frequency diagram's speed marker), median / p90 / max over clicks on the speed slider; the baseline
+  measured in the same run: the solver's own point solve of the same case, as a ratio;
+- the page's frame rate (requestAnimationFrame callbacks a second: how responsive the page is);
+- server CPU (% of one core, the server and its two solver processes) with one idle browser, and with 1/5/10 raw
+  websocket readers and the animation on (per reader: the slope);
+- websocket bytes per update and of the first load.
+``--root DIR`` serves another checkout (e.g. a worktree of an older commit) to compare before/after.
 Load on a shared machine moves every figure: the load average is printed with them.
 """
 from __future__ import annotations
@@ -29,6 +35,30 @@ ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-f
         "--disable-background-networking", "--disable-component-update", "--disable-sync",
         "--enable-unsafe-swiftshader"]
 PLOT = ".js-plotly-plot .scatterlayer path.js-line"
+# Arms the timers for one click: t0 at pointerup; t1 when the time history's line changed; tall when every visible
+# plot (offsetParent set, not in a hidden tab) shows a changed trace or shape (the diagram's speed marker).
+ARM = """() => { window.__t0 = null; window.__t1 = null; window.__tall = null;
+    const sig = (p) => Array.from(p.querySelectorAll('.scatterlayer path, .shapelayer path'))
+        .map((n) => (n.getAttribute('d') || '') + (n.getAttribute('transform') || '')).join('|');
+    const plots = Array.from(document.querySelectorAll('.js-plotly-plot'))
+        .filter((p) => p.offsetParent !== null && p.getBoundingClientRect().height > 0);
+    const before = plots.map(sig), done = plots.map(() => false);
+    const d0 = document.querySelector('%s').getAttribute('d');
+    window.__nplots = plots.length;
+    document.addEventListener('pointerup', () => { window.__t0 = performance.now(); }, {capture: true, once: true});
+    const obs = new MutationObserver((muts) => {
+        const now = performance.now();
+        const q = document.querySelector('%s');
+        if (window.__t1 === null && q && q.getAttribute('d') !== d0) window.__t1 = now;
+        for (let i = 0; i < plots.length; i++)
+            if (!done[i] && muts.some((m) => plots[i].contains(m.target)) && sig(plots[i]) !== before[i]) done[i] = true;
+        if (window.__tall === null && done.every((x) => x)) window.__tall = now;
+        if (window.__t1 !== null && window.__tall !== null) obs.disconnect(); });
+    obs.observe(document.body, {subtree: true, attributes: true, childList: true}); }""" % (PLOT, PLOT)
+FPS = """() => new Promise((done) => { let n = 0; const t0 = performance.now();
+    const tick = () => { n++; if (performance.now() - t0 < 5000) requestAnimationFrame(tick);
+                         else done(1000 * n / (performance.now() - t0)); };
+    requestAnimationFrame(tick); })"""
 
 
 def cpu_seconds(pids) -> float:
@@ -80,22 +110,88 @@ def baseline_solve_ms(n: int = 10) -> float:
     return float(np.median(times))
 
 
+def clicks(page, slider, n: int, seed: int) -> tuple[list, list]:
+    """(release → time history ms, release → every visible plot ms) over n clicks at random places on the track."""
+    t_time, t_all = [], []
+    for frac in np.random.default_rng(seed).uniform(0.05, 0.95, n):
+        # read the track's place each time: the status line above it wraps to more or fewer lines as it changes
+        bb = slider.bounding_box()
+        page.evaluate(ARM)
+        page.mouse.click(bb["x"] + frac * bb["width"], bb["y"] + bb["height"] / 2)
+        try:
+            page.wait_for_function("() => window.__t0 !== null && window.__t1 !== null && window.__tall !== null",
+                                   timeout=30_000)
+            t_time.append(page.evaluate("() => window.__t1 - window.__t0"))
+            t_all.append(page.evaluate("() => window.__tall - window.__t0"))
+        except Exception:  # same value as before (no redraw), or a plot that did not change
+            log(f"  click at {frac:.2f}: no redraw within 30 s",
+                page.evaluate("() => [window.__t0, window.__t1, window.__tall, window.__nplots]"))
+        time.sleep(1.5)  # the user reads the plot; the animation resumes meanwhile
+    return t_time, t_all
+
+
+def log(*a) -> None:
+    print(*a, file=sys.stderr, flush=True)
+
+
+def stats(ms) -> str:
+    a = np.asarray(ms)
+    if not len(a):
+        return "no samples"
+    return f"median {np.median(a):.0f} ms, p90 {np.percentile(a, 90):.0f} ms, max {a.max():.0f} ms (n = {len(a)})"
+
+
+async def _readers(url: str, n: int, seconds: float, pids) -> float:
+    """Server CPU % while n raw websocket readers take the stream (they are connections, not viser clients)."""
+    import asyncio
+
+    import viser
+    import websockets
+
+    async def read(ws):
+        try:
+            async for _ in ws:
+                pass
+        except websockets.ConnectionClosed:
+            pass
+
+    socks = [await websockets.connect(url, subprotocols=[f"viser-v{viser.__version__}"], max_size=None)
+             for _ in range(n)]
+    tasks = [asyncio.ensure_future(read(ws)) for ws in socks]
+    await asyncio.sleep(3.0)  # the first-load backlog (plotly.js, the scene) is read before measuring
+    c0, t0 = cpu_seconds(pids), time.monotonic()
+    await asyncio.sleep(seconds)
+    cpu = 100.0 * (cpu_seconds(pids) - c0) / (time.monotonic() - t0)
+    for ws in socks:
+        await ws.close()
+    for t in tasks:
+        t.cancel()
+    return cpu
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--clicks", type=int, default=12)
     ap.add_argument("--idle-s", type=float, default=20.0)
+    ap.add_argument("--readers", default="1,5,10", help="raw websocket reader counts for the CPU figure ('' skips)")
+    ap.add_argument("--root", default=str(ROOT), help="the checkout whose run_dashboard.py is served")
     args = ap.parse_args()
+    import asyncio
+
     from playwright.sync_api import sync_playwright
 
+    root = Path(args.root).resolve()
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(ROOT / ".numba_cache"))
-    proc = subprocess.Popen([sys.executable, str(ROOT / "run_dashboard.py"), "--port", str(port), "--no-animation"],
-                            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(root / ".numba_cache"))
+    loads = [os.getloadavg()[0]]
+    proc = subprocess.Popen([sys.executable, str(root / "run_dashboard.py"), "--port", str(port)],
+                            cwd=root, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     while "spurdyn dashboard on" not in (proc.stdout.readline() or "spurdyn dashboard on"):
         pass
     base_ms = baseline_solve_ms()
+    res = {}
     try:
         with sync_playwright() as p:
             ctx = p.chromium.launch_persistent_context(tempfile.mkdtemp(), executable_path="/usr/bin/chromium",
@@ -107,52 +203,62 @@ def main() -> int:
             t0 = time.monotonic()
             page.goto(f"http://127.0.0.1:{port}/")
             page.wait_for_function(f"() => (document.querySelector('{PLOT}')?.getAttribute('d') || '').length > 100",
-                                   timeout=120_000)
-            t_first = time.monotonic() - t0
-            page.wait_for_function("() => document.body.innerText.includes('sweep done')", timeout=120_000)
+                                   timeout=300_000)
+            res["first"] = time.monotonic() - t0
+            log(f"first plot after {res['first']:.1f} s")
+            page.wait_for_function("() => document.body.innerText.includes('sweep done')", timeout=300_000)
             time.sleep(2.0)
             n_load, load_bytes = len(frames), sum(frames)
             uuid = page.locator("label", has_text="Speed Ω").first.get_attribute("for")
-            bb = page.locator(f'[id="{uuid}"]').bounding_box()
-            lat = []
-            rng = np.random.default_rng(0)
-            for frac in rng.uniform(0.05, 0.95, args.clicks):
-                page.evaluate("""() => { window.__t0 = null; window.__t1 = null;
-                    const d0 = document.querySelector('%s').getAttribute('d');
-                    document.addEventListener('pointerup', () => { window.__t0 = performance.now(); },
-                                              {capture: true, once: true});
-                    const obs = new MutationObserver(() => { const q = document.querySelector('%s');
-                        if (q && q.getAttribute('d') !== d0 && window.__t1 === null) {
-                            window.__t1 = performance.now(); obs.disconnect(); } });
-                    obs.observe(document.body, {subtree: true, attributes: true, childList: true}); }""" % (PLOT, PLOT))
-                page.mouse.click(bb["x"] + frac * bb["width"], bb["y"] + bb["height"] / 2)
-                try:
-                    page.wait_for_function("() => window.__t1 !== null && window.__t0 !== null", timeout=30_000)
-                    lat.append(page.evaluate("() => window.__t1 - window.__t0"))
-                except Exception:
-                    pass  # same value as before (no redraw)
-                time.sleep(1.5)
-            upd_bytes = (sum(frames) - load_bytes) / max(1, len(lat))
+            track = page.locator(f'[id="{uuid}"]')
             pids = family(proc.pid)
-            cpu_off = cpu_percent(pids, args.idle_s)
-            page.locator("label", has_text="Animate 3D").first.click()
-            time.sleep(2.0)
-            cpu_on = cpu_percent(pids, args.idle_s)
-            mem = rss_mb(pids)
+            animate = page.locator("label", has_text="Animate 3D").first
+            for mode in ("on", "off"):
+                if mode == "off":
+                    animate.click()
+                    time.sleep(2.0)
+                loads.append(os.getloadavg()[0])
+                res[f"fps_{mode}"] = page.evaluate(FPS)
+                f0 = len(frames)
+                res[f"time_{mode}"], res[f"all_{mode}"] = clicks(page, track, args.clicks, seed=0)
+                res[f"bytes_{mode}"] = sum(frames[f0:])
+                res[f"nplots_{mode}"] = page.evaluate("() => window.__nplots")
+                res[f"cpu_{mode}"] = cpu_percent(pids, args.idle_s)
+                log(f"animation {mode}: {stats(res[f'all_{mode}'])}")
+            animate.click()  # on again for the readers
+            res["mem"] = rss_mb(pids)
             ctx.close()
+        time.sleep(2.0)
+        res["readers"] = {}
+        for n in [int(x) for x in args.readers.split(",") if x.strip()]:
+            loads.append(os.getloadavg()[0])
+            res["readers"][n] = asyncio.run(_readers(f"ws://127.0.0.1:{port}/", n, args.idle_s, pids))
     finally:
         proc.terminate()
         proc.wait(timeout=20)
-    lat_a = np.asarray(lat)
-    print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
-    print(f"first plot after {t_first:.1f} s; first load {load_bytes / 1e6:.2f} MB in {n_load} websocket messages")
-    print(f"release -> time-history redraw over {len(lat_a)} clicks: median {np.median(lat_a):.0f} ms, "
-          f"p90 {np.percentile(lat_a, 90):.0f} ms, max {lat_a.max():.0f} ms")
+    loads.append(os.getloadavg()[0])
+    print(f"machine: {os.cpu_count()} cores; load average (1 min) during the run {min(loads):.1f}-{max(loads):.1f}; "
+          f"served from {root}")
+    print(f"first plot after {res['first']:.1f} s; first load {load_bytes / 1e6:.2f} MB in {n_load} websocket messages")
+    for mode in ("on", "off"):
+        print(f"animation {mode}: release -> time-history redraw {stats(res[f'time_{mode}'])}")
+        print(f"animation {mode}: release -> every visible plot ({res[f'nplots_{mode}']}) redrawn "
+              f"{stats(res[f'all_{mode}'])}")
+        print(f"animation {mode}: page frame rate {res[f'fps_{mode}']:.0f} /s; server CPU, one idle browser "
+              f"{res[f'cpu_{mode}']:.1f} % of one core; websocket {res[f'bytes_{mode}'] / 1e3:.0f} kB during the clicks")
+    for key in ("time", "all"):
+        on, off = np.median(res[f"{key}_on"] or [np.nan]), np.median(res[f"{key}_off"] or [np.nan])
+        print(f"ratio animation on / off, median release -> {'time history' if key == 'time' else 'every plot'}: "
+              f"{on / off:.2f}")
     print(f"baseline (same run): point solve of the same case in-process {base_ms:.1f} ms -> "
-          f"end-to-end / solve = {np.median(lat_a) / base_ms:.1f}x")
-    print(f"websocket bytes per point update (all five plots, status, 3D state): {upd_bytes / 1e3:.1f} kB")
-    print(f"server CPU with one idle browser: animation off {cpu_off:.1f} %, on {cpu_on:.1f} % of one core")
-    print(f"server memory (RSS, server + 2 solver processes): {mem:.0f} MB")
+          f"end-to-end (animation on) / solve = {np.median(res['time_on'] or [np.nan]) / base_ms:.1f}x")
+    if res["readers"]:
+        ns = sorted(res["readers"])
+        line = ", ".join(f"{n}: {res['readers'][n]:.1f} %" for n in ns)
+        slope = (np.polyfit(ns, [res["readers"][n] for n in ns], 1)[0] if len(ns) > 1 else float("nan"))
+        print(f"server CPU with the animation on and N raw websocket readers (no browser): {line}; "
+              f"{slope:.2f} % of a core per reader")
+    print(f"server memory (RSS, server + 2 solver processes): {res['mem']:.0f} MB")
     return 0
 
 
