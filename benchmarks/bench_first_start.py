@@ -68,10 +68,10 @@ def start(p, root: Path, *, watch_status: bool = False) -> dict:
         seen = []
         if watch_status:  # what the page says while the solver gets ready, once a second
             page.wait_for_function("() => document.body.innerText.includes('Status')", timeout=300_000)
+            seen.append((time.monotonic() - t0, "(the GUI is on screen)"))
             while not page.evaluate(f"() => (document.querySelector('{PLOT}')?.getAttribute('d') || '').length > 100"):
                 text = page.evaluate("() => document.body.innerText")
-                line = next((ln for ln in text.splitlines() if "solver" in ln and ("left" in ln or "longer" in ln)),
-                            None)
+                line = " | ".join(ln for ln in text.splitlines() if ln.startswith("Status:") or "solver" in ln)
                 if line and (not seen or seen[-1][1] != line):
                     seen.append((time.monotonic() - t0, line))
                 time.sleep(1.0)
@@ -98,7 +98,7 @@ def main() -> int:
     install_s = precompile(root)
     loads.append(os.getloadavg()[0])
     with sync_playwright() as p:
-        first = start(p, root)
+        first = start(p, root, watch_status=True)
         loads.append(os.getloadavg()[0])
         warm = start(p, root)
         loads.append(os.getloadavg()[0])
