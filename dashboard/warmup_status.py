@@ -16,14 +16,11 @@ TICK_S = 1.0  # one status update a second: enough for a countdown, nothing for 
 class WarmupStatus:
     """Args:
         show: ``show(text)``, called on a timer thread (the session posts it to its inbox).
-        estimate: a :class:`solver.precompile.Estimate`; read from the cache folder when None.
+        estimate: a :class:`solver.precompile.Estimate`; read from the cache folder when None, on the timer thread
+            (it imports numba: ~1.5 s the session's thread must not wait for).
     """
 
     def __init__(self, show, *, estimate=None):
-        if estimate is None:
-            from solver.precompile import estimate as read_estimate
-
-            estimate = read_estimate()
         self.estimate = estimate
         self._show = show
         self._t0, self._load0 = time.monotonic(), os.getloadavg()[0]
@@ -31,7 +28,6 @@ class WarmupStatus:
         self._thread = threading.Thread(target=self._run, daemon=True, name="warmup-status")
 
     def start(self) -> "WarmupStatus":
-        self._show(self.text())
         self._thread.start()
         return self
 
@@ -39,6 +35,11 @@ class WarmupStatus:
         return self.estimate.text(time.monotonic() - self._t0)
 
     def _run(self) -> None:
+        if self.estimate is None:
+            from solver.precompile import estimate as read_estimate
+
+            self.estimate = read_estimate()
+        self._show(self.text())
         while not self._done.wait(TICK_S):
             self._show(self.text())
 
@@ -56,6 +57,8 @@ class WarmupStatus:
             return 0.0
         self._done.set()
         seconds = time.monotonic() - self._t0
+        if self.estimate is None:  # ready before the estimate was read: nothing known to record it under
+            return seconds
         from solver.precompile import record
 
         record(seconds, cached=self.estimate.cached, load_average=0.5 * (self._load0 + os.getloadavg()[0]))

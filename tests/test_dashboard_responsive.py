@@ -160,9 +160,10 @@ def test_countdown_while_the_solver_compiles_then_ready(make):
 
     ready = threading.Event()
     s, gui, pl, _ = make(ready=ready)
+    # the estimate is read on the countdown's own thread (it imports numba), then shown through the inbox
+    assert _wait_for(lambda: " s left" in gui.markdowns[1].content), gui.markdowns[1].content
     text = gui.markdowns[1].content
     assert "compiling the solver" in text or "loading the compiled solver" in text
-    assert " s left" in text
     ready.set()
     pl.on_event(Event("ready", seconds=1.0))
     assert s.inbox.wait_idle()
