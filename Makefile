@@ -9,8 +9,8 @@ $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(VENV)/bin/python -m pip install --quiet --upgrade pip
 	$(VENV)/bin/python -m pip install --quiet -e '.[test]'
-	@# compile the solver's numba kernels into the cache the dashboard and the tests use (a cold compile takes
-	@# 15-40 s; the first `make dashboard` then loads them in ~1 s). The stale-cache guard in solver/jit.py keeps it right.
+	@# compile the solver's numba kernels into the cache the dashboard and the tests use (a cold compile is ~30 s of
+	@# CPU, minutes on a loaded machine; a start then loads them in 1-3 s). solver/jit.py's stale-cache guard keeps it right.
 	NUMBA_CACHE_DIR=$(CURDIR)/.numba_cache $(VENV)/bin/python -m solver.precompile
 	touch $(STAMP)
 

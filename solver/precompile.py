@@ -19,11 +19,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 RECORD = "spurdyn-warmup.json"
-# Fallback when nothing was recorded on this machine (assumption: this machine is like the development machine,
-# a 2-core VM at load average 20-30, where `warm_kernels` took 25-31 s cold and 1-3 s from the cache; measured
-# with `python -m solver.precompile`, see docs/dashboard.md "First start").
-DEFAULT_COMPILE_S = 28.0
-DEFAULT_LOAD_S = 2.0
+# Fallback when nothing was recorded on this machine. Assumption: this machine is like the development machine, a
+# 2-core VM where `python -m solver.precompile` took 25 s cold at load average 9-13 (137 s at 14, 223 s at 17-29;
+# ~32 s of CPU) and 2-5 s from the cache; the figure is scaled by the load now (load_factor).
+DEFAULT_COMPILE_S = 25.0
+DEFAULT_LOAD_S = 3.0
+DEFAULT_LOAD_AVERAGE = 11.0
 
 
 def warm_kernels() -> None:
@@ -118,8 +119,8 @@ def estimate() -> Estimate:
         seconds = float(rec[key]) * load_factor(rec.get(key.replace("_s", "_load_average")))
         return Estimate(cached, seconds, f"measured here {'loading' if cached else 'compiling'} in "
                                          f"{float(rec[key]):.0f} s, scaled to the load now")
-    seconds = DEFAULT_LOAD_S if cached else DEFAULT_COMPILE_S
-    return Estimate(cached, seconds, "estimate from the development machine")
+    seconds = (DEFAULT_LOAD_S if cached else DEFAULT_COMPILE_S) * load_factor(DEFAULT_LOAD_AVERAGE)
+    return Estimate(cached, seconds, "estimate from the development machine, scaled to the load now")
 
 
 def load_factor(load_then) -> float:
