@@ -11,7 +11,6 @@ memory instead (``CACHING`` False), which costs the compile time in every proces
 """
 from __future__ import annotations
 
-import hashlib
 from pathlib import Path
 
 
@@ -36,13 +35,7 @@ JIT = dict(cache=CACHING, nogil=True, error_model="numpy")
 # a call passing arrays gets atomic incref/decref on every call (measured: 3 ns -> 60-200 ns a step).
 HOT = dict(JIT, _nrt=False)
 
-KERNEL_MODULES = ("coefficients", "rk4", "switching", "smooth", "periodicity", "runner")
-
-
-def source_hash() -> str:
-    """SHA-1 of the kernel modules' sources together: the stamp the cache is valid for."""
-    here = Path(__file__).parent
-    return hashlib.sha1(b"".join((here / f"{m}.py").read_bytes() for m in KERNEL_MODULES)).hexdigest()
+from .kernel_sources import KERNEL_MODULES, source_hash  # noqa: E402,F401  (numba-free, read by the dashboard)
 
 
 def drop_stale_cache(any_dispatcher) -> None:

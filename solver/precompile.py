@@ -12,6 +12,7 @@ is recorded: the estimate then falls back to the figures measured on the develop
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import time
@@ -50,23 +51,28 @@ def _dispatchers() -> list:
 
 
 def cache_folder() -> Path | None:
-    """The folder numba caches the kernels in, or None when they are compiled in memory (no writable cache)."""
-    from .jit import CACHING
+    """The folder numba caches the kernels in, or None when it cannot be written (they are compiled in memory).
 
-    if not CACHING:
-        return None
-    from .rk4 import prepare
-
-    cache = getattr(prepare, "_cache", None)
-    path = getattr(cache, "_cache_path", None)
-    return Path(path) if path else None
+    Computed without importing numba (the dashboard's server calls it; numba's import holds the GIL ~1.5 s).
+    Assumption: numba's locators name it so: NUMBA_CACHE_DIR/<package dir name>_<sha1 of the package dir path>,
+    else the package's __pycache__ (numba 0.6x; tests/test_dashboard_responsive.py checks it against numba's own)."""
+    here = Path(__file__).resolve().parent
+    root = os.environ.get("NUMBA_CACHE_DIR")
+    if root:
+        folder = Path(root) / f"{here.name}_{hashlib.sha1(str(here).encode()).hexdigest()}"
+    else:
+        folder = here / "__pycache__"
+    probe = folder
+    while not probe.exists() and probe != probe.parent:
+        probe = probe.parent
+    return folder if probe.is_dir() and os.access(probe, os.W_OK) else None
 
 
 def kernels_cached() -> bool:
     """True if every kernel module has an index in the cache, newer than its source, under the current source
     hash (solver.jit's stale-cache stamp). Assumption: such an index holds the signatures warm_kernels needs
     (true after warm_kernels ran once; a missing signature would only be compiled, not crash)."""
-    from .jit import KERNEL_MODULES, source_hash
+    from .kernel_sources import KERNEL_MODULES, source_hash
 
     folder = cache_folder()
     if folder is None:
@@ -150,7 +156,9 @@ def record(seconds: float, *, cached: bool, load_average: float | None = None) -
 
 
 def main() -> int:
-    folder = cache_folder()
+    from .jit import CACHING
+
+    folder = cache_folder() if CACHING else None
     cached = kernels_cached()
     t0, load0 = time.perf_counter(), os.getloadavg()[0]
     warm_kernels()

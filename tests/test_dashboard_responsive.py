@@ -196,6 +196,9 @@ def test_kernels_cached_follows_the_stale_cache_stamp(tmp_path, monkeypatch):
 
     warm_kernels()  # the session's cache (tests/conftest.py) holds them now
     folder = precompile.cache_folder()
+    from solver.rk4 import prepare
+
+    assert folder == Path(prepare._cache._cache_path)  # the numba-free path is numba's own
     assert folder is not None and precompile.kernels_cached()
     copy = tmp_path / "cache"
     shutil.copytree(folder, copy)
