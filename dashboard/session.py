@@ -35,6 +35,7 @@ from .params import BY_KEY, ERROR_SOURCES, SETTINGS
 from .scene3d import GearScene
 from .settings import CUSTOM, base_tolerance_um, case_from_settings, iso_tolerance_um, matching_grade, new_seed, settings_from_case
 from .state import Inbox, SessionState
+from .warmup_status import WarmupStatus
 from .worker import Event, SolverWorker
 
 _clock = time.perf_counter  # submit → drawn, for the status (a test swaps it for a fake clock)
@@ -81,6 +82,7 @@ class Session:
             settings = settings.replace(**sweep_view).validated()
         self.state = SessionState(base_case=base, case=base, settings=settings)
         self.inbox = Inbox("session")
+        self._warmup: WarmupStatus | None = None  # the countdown while the solver compiles (inbox thread)
         self.lanes: Lanes = lanes_factory(lambda ev: self.inbox.post(self._on_point_event, ev),
                                           lambda ev: self.inbox.post(self._on_sweep_event, ev))
         gui.add_markdown("**spurdyn** · spur gear pair with backlash, mesh stiffness and profile errors "
@@ -145,10 +147,21 @@ class Session:
 
     # --- everything below runs on the inbox thread ---
     def _start(self) -> None:
+        ready = getattr(self.lanes.point, "ready", None)  # a SolverWorker still compiling: count down on the page
+        if ready is not None and not ready.is_set():
+            self._warmup = WarmupStatus(lambda text: self.inbox.post(self._show_warmup, text)).start()
         self._refresh_info()
         self._lock_table_widgets()
         self._request_point()
         self._request_sweep()
+
+    def _show_warmup(self, text: str) -> None:
+        if self._warmup is not None and not self._warmup.is_done:  # a tick posted before the solver got ready
+            self.status.set(ready=text)
+
+    def _warmup_done(self) -> None:
+        if self._warmup is not None and not self._warmup.is_done:
+            self._warmup.done()
 
     def _snap_back(self) -> None:
         self.controls.show(self.state.settings, grade=str(self.controls.grade.value))
@@ -309,6 +322,7 @@ class Session:
         self._clear_errors()
         self.status.set(point=f"Plots: solving Ω = {s.speed:.3f}…")
         self.plots.set_busy("point", True)
+        self.gears.hold()  # no 3D frame in the browser's queue ahead of the answer (dashboard/scene3d.py)
         # "start from" a branch: its settled state at the nearest swept speed, if the sweep is of this case
         runs = st.sweep_runs if st.sweep_case == st.case else []
         init, st.start_note = attractors.start_state(runs, s.start_from, s.speed)
@@ -362,6 +376,8 @@ class Session:
             st.point_result = ev.result
             self._draw_point()
             took = f"updated in {_clock() - t0:.1f} s" if t0 is not None else "updated"
+            if not st.first_done:
+                self._warmup_done()
             what = st.described.pop(ev.gen, f"Ω = {ev.result.response.speed:.3f}")
             why = ""
             if ev.cached:
@@ -378,6 +394,7 @@ class Session:
         elif ev.kind == "restarted":
             status.line.set(error=f"the solver was restarted: {ev.message}")
         elif ev.kind == "ready":
+            self._warmup_done()
             status.line.set(ready=f"solver ready after {ev.seconds:.1f} s" + (f"; {ev.message}" if ev.message else ""))
         status.show()
 
@@ -436,6 +453,7 @@ class Session:
             st.marker_dirty = False
             self._flush()
             self._redraw_sweeps()
+        self.gears.resume()
 
     def _matching_runs(self) -> list:
         """The sweeps, if they are of the case the point was solved for (else the point is not drawn on them)."""
@@ -478,6 +496,8 @@ class Session:
         self.inbox.post(self.status.set, error=text)
 
     def close(self) -> None:
+        if self._warmup is not None:
+            self._warmup.cancel()
         self.gears.stop()
         if self._sweep_timer is not None:
             self._sweep_timer.cancel()
