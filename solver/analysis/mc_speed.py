@@ -20,8 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..cancel import Cancelled
-from ..manufacturing.montecarlo import DIRECTIONS, MonteCarloResult, realisation_models
-from ..validation import InputError, integer
+from ..manufacturing.montecarlo import DIRECTIONS, MonteCarloResult, checked_inputs, realisation_models
+from ..validation import integer
 
 
 @dataclass(frozen=True, eq=False)
@@ -60,14 +60,7 @@ def run(base_model, make_errors, *, realizations: int, seed: int = 0, speeds, di
     """All realisations in this process. progress(done_speeds, total_speeds); should_stop() → Cancelled."""
     from ..sweep import sweep
 
-    n = integer("realizations", realizations, lo=1, hi=1_000_000)
-    directions = tuple(directions)
-    for d in directions:
-        if d not in DIRECTIONS:
-            raise InputError("direction", f"must be one of {DIRECTIONS}, got {d!r}")
-    speeds = np.sort(np.asarray(speeds, dtype=float))
-    if speeds.ndim != 1 or speeds.size < 1 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
-        raise InputError("speeds", "must be a non-empty list of finite speeds > 0")
+    n, seed, directions, speeds = checked_inputs(realizations, seed, directions, speeds)
     seeds = np.arange(seed, seed + n, dtype=np.int64)
     shape = (n, len(directions), speeds.size)
     arrays = {k: np.empty(shape, dtype=np.int64 if k == "period" else float)

@@ -200,6 +200,20 @@ def _context():
     return ctx
 
 
+def checked_inputs(realizations, seed, directions, speeds):
+    """(n, seed, directions, sorted speeds) of a Monte Carlo run, each checked (InputError names the field)."""
+    n = integer("realizations", realizations, lo=1, hi=1_000_000)
+    seed = integer("seed", seed, lo=0, hi=2**63 - 1 - n)
+    directions = tuple(directions)
+    for d in directions:
+        if d not in DIRECTIONS:
+            raise InputError("direction", f"must be one of {DIRECTIONS}, got {d!r}")
+    speeds = np.sort(np.asarray(speeds, dtype=float))
+    if speeds.ndim != 1 or speeds.size < 1 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
+        raise InputError("speeds", "must be a non-empty list of finite speeds > 0")
+    return n, seed, directions, speeds
+
+
 def monte_carlo(base_model, make_errors: Callable[[int], object], *, realizations: int, seed: int = 0,
                 speeds, directions=DIRECTIONS, options=None, workers: int | None = None,
                 scheduler: str | None = None, full_spectrum: bool = False,
@@ -219,15 +233,7 @@ def monte_carlo(base_model, make_errors: Callable[[int], object], *, realization
         progress: callback(done, total) after every finished sweep.
         pool_startup_s: see run_jobs (0: always use the worker pool when workers > 1).
     """
-    n = integer("realizations", realizations, lo=1, hi=1_000_000)
-    seed = integer("seed", seed, lo=0, hi=2**63 - 1 - n)
-    directions = tuple(directions)
-    for d in directions:
-        if d not in DIRECTIONS:
-            raise InputError("direction", f"must be one of {DIRECTIONS}, got {d!r}")
-    speeds = np.sort(np.asarray(speeds, dtype=float))
-    if speeds.ndim != 1 or speeds.size < 1 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
-        raise InputError("speeds", "must be a non-empty list of finite speeds > 0")
+    n, seed, directions, speeds = checked_inputs(realizations, seed, directions, speeds)
     seeds = np.arange(seed, seed + n, dtype=np.int64)
     models, sets = realisation_models(base_model, make_errors, seeds, full_spectrum=full_spectrum)
     jobs = [SweepJob(i, models[i], tuple(speeds.tolist()), d, options) for i in range(n) for d in directions]
