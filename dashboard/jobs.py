@@ -131,9 +131,12 @@ def response_warnings(resp) -> list[str]:
 def point(req: PointRequest, ctx=None) -> PointResult:
     from solver.simulate import simulate
 
-    model, t_model = model_of(req.spec)
-    t0 = time.perf_counter()
     from .chaos import point_chaos
+    from .job_budget import check_point_budget
+
+    model, t_model = model_of(req.spec)
+    check_point_budget(model, float(req.speed))  # refused before it allocates (dashboard/job_budget.py)
+    t0 = time.perf_counter()
 
     resp = simulate(model, float(req.speed), initial_state=req.initial_state)
     lam, err, k = point_chaos(model, resp) if resp.status != "unbounded" else (float("nan"),) * 3
