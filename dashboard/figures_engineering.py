@@ -1,4 +1,4 @@
-"""The engineer's figures of issue 14 (plain plotly dicts, dashboard/figures.py's Fig and helpers).
+"""The engineer's figures of issue 14 (plain plotly dicts, dashboard/figures/'s Fig and helpers).
 
   stiffness_ste(pair, st)       k and STE over one mesh cycle at the torque, contact zones shaded, relief starts
   load_sharing(pair, st)        the share of the load each tooth pair carries over the cycle
@@ -14,7 +14,7 @@ import numpy as np
 
 from solver.gears.zones import contact_zones, loaded_pairs, relief_marks, roll_angle_deg
 
-from .figures import BACKWARD, FORWARD, Fig, _layout, _scatter
+from .figures.base import BACKWARD, FORWARD, Fig, _layout, _scatter
 
 ZONE_COLOURS = {1: "#f3d9b1", 2: "#cfe3f5", 3: "#d9f0d3"}  # single / double / triple contact
 
