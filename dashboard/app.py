@@ -75,7 +75,7 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
     """
     from .memory import map_large_blocks
 
-    map_large_blocks()  # freed multi-MB blocks go back to the OS (issue 10, item 6; dashboard/memory.py)
+    map_large_blocks()  # freed multi-MB blocks go back to the OS (dashboard/memory.py)
     from .export_gate import warm_up
 
     warm_up()

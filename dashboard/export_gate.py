@@ -1,4 +1,4 @@
-"""Exports one at a time: a bound on what a burst of export clicks can make the server hold (issue 10, item 6).
+"""Exports one at a time: a bound on what a burst of export clicks can make the server hold.
 
 An HTML export inlines plotly.js (≈ 4.8 MB) and, while it is built and sent, exists in about eight copies (plotly's
 template, the page string, its UTF-8 bytes, viser's 1 MB parts, each part's serialized message): ≈ 30 MB. viser

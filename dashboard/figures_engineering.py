@@ -1,4 +1,4 @@
-"""The engineer's figures of issue 14 (plain plotly dicts, dashboard/figures/'s Fig and helpers).
+"""The engineer's figures (plain plotly dicts, dashboard/figures/'s Fig and helpers).
 
   stiffness_ste(pair, st)       k and STE over one mesh cycle at the torque, contact zones shaded, relief starts
   load_sharing(pair, st)        the share of the load each tooth pair carries over the cycle

@@ -70,7 +70,7 @@ class SweepBundle:
 
 
 def is_heavy(fn: str, request) -> bool:
-    """A job's predicted cost class (issue 10, 9b): True for the kinds that take minutes and gigabytes.
+    """A job's predicted cost class: True for the kinds that take minutes and gigabytes.
 
     Named assumption: the tanh smoothing (Eq. 6) is the only such kind today. Its sub-step is set so the kink of
     width 1/(α·2b) takes a few steps (solver/options.py): at the paper's α = 1e8 /m that is 10⁴–10⁶ steps a mesh

@@ -1,4 +1,4 @@
-"""Giving freed memory back to the operating system (issue 10, item 6).
+"""Giving freed memory back to the operating system.
 
 What was measured (benchmarks/bench_memory.py, tracemalloc in the server): after 30 HTML exports, or 8 rounds of
 private-mode clients coming and going, the Python objects were gone (Sessions, client handles and threads all

@@ -15,7 +15,7 @@ Protocol (parent ↔ child over one ``multiprocessing.Pipe``):
 Every job sent gets exactly one of result / cancelled / error (or its process dies): a job still waiting in the
 child's mailbox when a newer job or a cancel replaces it is answered "cancelled" by the listener. So the parent
 knows which job the child is on (the oldest unanswered one) and since when: the time limit is measured on that
-job, however many newer requests were sent behind it (issue 10, 9b: a hung point solve was cancelled, the next
+job, however many newer requests were sent behind it (a hung point solve was cancelled, the next
 client's job was sent to the same stuck process, and each send restarted the clock, so it was never killed).
 
 The child keeps only the newest job (a listener thread overwrites a one-slot mailbox), so requests sent while it
@@ -142,9 +142,9 @@ def _child_main(conn, warmup: str | None) -> None:  # pragma: no cover - runs in
         send(("result", gen, result, time.perf_counter() - t1))
 
 
-# Result caches by bytes (issue 10, 9b). Measured on the default preset: a plain point solve is 0.3 MB, a sweep
+# Result caches by bytes. Measured on the default preset: a plain point solve is 0.3 MB, a sweep
 # bundle 0.03 MB, so these hold ~100 and ~500; a smoothing solve (≈ 620 MB at Ω = 1, α = 1e8 /m) is never
-# cached. Together they are most of what a long-running server may keep (issue 10, item 6: flat within 50 MB).
+# cached. Together they are most of what a long-running server may keep (flat within 50 MB).
 POINT_CACHE_BYTES = 32 << 20
 SWEEP_CACHE_BYTES = 16 << 20
 
@@ -176,7 +176,7 @@ class ResultCache:
     """A small thread-safe LRU map: returning to an earlier setting is instant.
 
     Bounded by count and, with ``max_bytes``, by the bytes of the cached results (:func:`result_nbytes`): a
-    smoothing point solve is 100–900 MB, so a bound by count alone let 64 entries hold gigabytes (issue 10, 9b).
+    smoothing point solve is 100–900 MB, so a bound by count alone let 64 entries hold gigabytes.
     A result larger than the whole budget is not cached.
     """
 

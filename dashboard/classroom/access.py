@@ -7,7 +7,7 @@ Where the key lives: only in this process's memory and, if generated, printed on
 box is a *per-client* text field (``client.gui``): what a viewer types there travels between that browser and
 the server only, never into the shared GUI state that every client receives, and it is cleared after each try.
 
-Guessing (issue 10 item 3). A wrong key is counted against the *remote address* it came from (not the
+Guessing. A wrong key is counted against the *remote address* it came from (not the
 connection: reconnecting used to reset the count, ≈ 82 guesses a second) and against one *server-wide* budget:
 
 * per address: ``free_attempts`` wrong keys, then a lock-out that doubles with each further wrong key

@@ -7,7 +7,7 @@
   construction (clients × lanes slots). A client's slots are dropped when it leaves.
 * :class:`ScheduledLane`: what a Session sees: the ``SolverWorker`` interface (``submit``, ``cancel``,
   ``latest_gen``, ``cache``, ``restarts``, ``close``), backed by the scheduler.
-* Cost lanes (issue 10, 9b): a lane may be given a second scheduler for expensive jobs (``heavy=(scheduler,
+* Cost lanes: a lane may be given a second scheduler for expensive jobs (``heavy=(scheduler,
   is_heavy)``). A job whose predicted cost is heavy (a smoothing solve: 50–120 s, GBs) goes there, all others to
   the lane's own scheduler, so a heavy kind occupies at most the heavy scheduler's executors and a cheap job of
   another client always finds a process that is not stuck behind one.
@@ -216,7 +216,7 @@ class FairScheduler:
         ready = getattr(ex, "ready", None)
         alive = getattr(ex, "_conn", True) is not None  # SolverWorker.restart reports before it starts anew
         # A cancelled job the child is still on (a point solve does not stop): a job sent now would wait behind
-        # it, unseen, up to the time limit (issue 10, 9b). The executor is free once that job is answered.
+        # it, unseen, up to the time limit. The executor is free once that job is answered.
         idle = not getattr(ex, "busy", False)
         return self._running[i] is None and alive and idle and (ready is None or ready.is_set())
 

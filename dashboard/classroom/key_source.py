@@ -1,4 +1,4 @@
-"""The presenter key from ``--presenter-key-file FILE`` (issue 10 item 3): the first line, stripped."""
+"""The presenter key from ``--presenter-key-file FILE``: the first line, stripped."""
 from __future__ import annotations
 
 import os

@@ -80,7 +80,7 @@ class PrivateSessions:
 
 def _give_back_memory() -> None:
     """A sandbox's GUI, scene and results are garbage now, some in reference cycles (handlers that close over
-    the Session): collect them, then return the freed pages (dashboard/memory.py; issue 10, item 6)."""
+    the Session): collect them, then return the freed pages (dashboard/memory.py)."""
     import gc
 
     from ..memory import release_free_memory

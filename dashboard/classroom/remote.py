@@ -1,4 +1,4 @@
-"""Who is at the other end of a viser connection, for the presenter key's lock-out (issue 10 item 3).
+"""Who is at the other end of a viser connection, for the presenter key's lock-out.
 
 The source is the TCP peer address of the websocket (``ServerConnection.remote_address`` in websockets, which
 viser 1.1.1 keeps in ``server._websock_server._live_connections``). X-Forwarded-For is never used: without a

@@ -5,7 +5,7 @@
   (``--state-file``), so a server restarted during a lecture comes back where it was and the browsers, which
   reconnect by themselves, show that state.
 
-A bad file must not stop or hang the start (issue 10 item 10): it is read as a regular file only, at most
+A bad file must not stop or hang the start: it is read as a regular file only, at most
 ``MAX_STATE_BYTES``, without blocking (small_file.py), and validated as a whole (:func:`settings_from_state`):
 every field present, of its type and in range, no unknown field, the preset one the server knows. Anything
 wrong: :class:`StateFileError` with one line saying why, and the caller starts from the defaults. A symlink to a

@@ -1,4 +1,4 @@
-"""The dynamic mesh force and the dynamic factor K_v of a steady response (issue 14), from Eq. (1) of the paper.
+"""The dynamic mesh force and the dynamic factor K_v of a steady response, from Eq. (1) of the paper.
 
 Eq. (1): m_e ẍ + c(ẋ − ė) + k(t) f(x − e) = T_g. The teeth transmit the elastic force k(t) f(x − e) and the mesh
 damping force c(ẋ − ė) (the viscous model of the contact's losses; m_e ẍ is the inertia, T_g the applied load).

@@ -37,7 +37,7 @@ def model_from_args(args):
 
 MAX_STEPS_PER_PERIOD = 2_000_000  # why: simulate's record holds >= 64 mesh periods at 17 B a step and its tables
 # ~10 doubles a step: ~4 GB at this bound. The exact dead zone needs 329 at Ω = 0.05; the paper's tanh smoothing
-# (α·2b ≈ 3.1e4) 1.9e6 at Ω = 0.1, so it is refused below Ω ≈ 0.1 (it ran out of memory there anyway, issue 10)
+# (α·2b ≈ 3.1e4) 1.9e6 at Ω = 0.1, so it is refused below Ω ≈ 0.1 (it ran out of memory there anyway)
 
 
 def check_steps(model, speeds, speed_flag: str) -> None:

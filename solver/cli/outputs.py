@@ -1,4 +1,4 @@
-"""Output files of a command: every path checked before any work, then all written or none (issue 10 item 12).
+"""Output files of a command: every path checked before any work, then all written or none.
 
     check_outputs([("--json", args.json), ("--csv", args.csv)])      # at the start: InputError for a bad path
     write_all([("--json", args.json, lambda p: write_json(p, data)), ...])   # at the end
