@@ -13,28 +13,26 @@ from .regimes import regime_codes
 from .sweep_analysis import SweepAnalysis, analyze_sweep
 
 
+def true_runs(flags) -> list[tuple[int, int]]:
+    """(first, last) index of every run of consecutive True values, in order."""
+    f = np.asarray(flags, bool)
+    edges = np.diff(np.concatenate(([0], f.astype(np.int8), [0])))
+    return [(int(a), int(b) - 1) for a, b in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1))]
+
+
 def chaotic_bands(speed, chaotic) -> list[tuple[float, float]]:
     """Contiguous runs of chaotic speeds as [lo, hi] intervals (edges halfway to the neighbouring speeds).
 
     The speeds may be in any order (a backward sweep); the bands are returned in increasing Ω.
     """
     speed = np.asarray(speed, float)
-    flags = np.asarray(chaotic, bool)
     order = np.argsort(speed)
-    s, f = speed[order], flags[order]
+    s, f = speed[order], np.asarray(chaotic, bool)[order]
     bands = []
-    i = 0
-    while i < s.size:
-        if not f[i]:
-            i += 1
-            continue
-        j = i
-        while j + 1 < s.size and f[j + 1]:
-            j += 1
+    for i, j in true_runs(f):
         lo = s[i] if i == 0 else 0.5 * (s[i - 1] + s[i])
         hi = s[j] if j == s.size - 1 else 0.5 * (s[j] + s[j + 1])
         bands.append((float(lo), float(hi)))
-        i = j + 1
     return bands
 
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .bifurcation import true_runs
 from .regimes import DOUBLE_SIDED, NO_IMPACT, classify_sweep
 from .validity import sweep_spans
 
@@ -47,20 +48,13 @@ def hysteresis_jumps(forward, backward, *, tol: float = BRANCH_TOL) -> list[Nota
     mf, mb = np.asarray(forward.max, float)[of], np.asarray(backward.max, float)[ob]
     ok = _ok(forward, of) & _ok(backward, ob) & np.isfinite(mf) & np.isfinite(mb)
     differ = ok & (np.abs(mf - mb) > tol)
-    out, i = [], 0
-    while i < differ.size:
-        if not differ[i]:
-            i += 1
-            continue
-        j = i
-        while j + 1 < differ.size and differ[j + 1]:
-            j += 1
+    out = []
+    for i, j in true_runs(differ):
         if j + 1 < differ.size and ok[j + 1]:  # forward leaves the loop between j and j + 1
             out.append(Notable(f"jump-{'up' if mf[j + 1] > mf[j] else 'down'} (forward)", float(sf[j + 1]), "forward"))
         if i > 0 and ok[i - 1]:  # backward leaves it between i and i − 1
             out.append(Notable(f"jump-{'up' if mb[i - 1] > mb[i] else 'down'} (backward)", float(sf[i - 1]),
                                "backward"))
-        i = j + 1
     return out
 
 
