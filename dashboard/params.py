@@ -108,7 +108,8 @@ def as_whole(field: str, value) -> int:
     return integer(field, value)
 
 
-_OP, _ERR, _SW, _PAIR = "Operating point", "Manufacturing errors", "Sweep (amplitude–frequency)", "Gear pair"
+SWEEP_FOLDER = "Sweep (amplitude–frequency)"  # collapsed at start; its settings wait for the Apply button
+_OP, _ERR, _SW, _PAIR = "Operating point", "Manufacturing errors", SWEEP_FOLDER, "Gear pair"
 
 SETTINGS: tuple[Param, ...] = (
     Param("preset", "Preset", "", "dropdown", _PAIR, "", change="preset",

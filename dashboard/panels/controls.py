@@ -10,10 +10,9 @@ from __future__ import annotations
 
 import math
 
-from ..params import SETTINGS, VIEW, Param, as_whole
+from ..params import BY_KEY, SETTINGS, SWEEP_FOLDER, VIEW, Param, as_whole
 from ..settings import CUSTOM, ISO_GRADES, Settings, grade_label
 
-_SWEEP_FOLDER = SETTINGS[-1].folder
 
 
 class ControlsPanel:
@@ -36,10 +35,12 @@ class ControlsPanel:
             folders.setdefault(p.folder, []).append(p)
         initial = {p.key: getattr(settings, p.key) for p in SETTINGS} | {p.key: p.default for p in VIEW}
         for folder, params in folders.items():
-            with gui.add_folder(folder, expand_by_default=folder != _SWEEP_FOLDER):
+            with gui.add_folder(folder, expand_by_default=folder != SWEEP_FOLDER):
                 for p in params:
                     self.widgets[p.key] = _add_widget(gui, p, initial[p.key], options.get(p.key, p.options))
                     self._add_extras_after(gui, p.key)
+                if folder == SWEEP_FOLDER:
+                    self.sweep_apply = gui.add_button("Apply sweep settings")
         self._wire()
 
     def _add_extras_after(self, gui, key: str) -> None:
@@ -54,8 +55,6 @@ class ControlsPanel:
         elif key == "seed":
             self.new_set = gui.add_button("New gear set", hint="a new random seed: another gear pair, same tolerance")
             self.error_info = gui.add_markdown("")
-        elif key == SETTINGS[-1].key:
-            self.sweep_apply = gui.add_button("Apply sweep settings")
         elif key == "magnify":
             self.reset_view = gui.add_button("Reset 3D view", hint="frame both gears again (your view only)")
 
@@ -129,7 +128,7 @@ class ControlsPanel:
     def restore(self, key: str, s: Settings) -> None:
         """Put one widget back to the last accepted value (a refused value must not stay in the box or move the
         slider's thumb to the end of its track while the plots show another value)."""
-        p = SETTINGS_BY_KEY[key]
+        p = BY_KEY[key]
         if p.pair:
             self._tol_pair = tuple(s.tolerance_um)
         self.widgets[key].value = _widget_value(p, getattr(s, key))
@@ -139,17 +138,14 @@ class ControlsPanel:
         and their hints say why."""
         for h in (self.widgets["tolerance_um"], self.grade, self.widgets["seed"], self.new_set):
             h.disabled = table
-        self.widgets["tolerance_um"].hint = why if table else SETTINGS_BY_KEY["tolerance_um"].hint
+        self.widgets["tolerance_um"].hint = why if table else BY_KEY["tolerance_um"].hint
 
     def set_speed(self, speed: float) -> None:
-        self.widgets["speed"].value = _widget_value(SETTINGS_BY_KEY["speed"], speed)
+        self.widgets["speed"].value = _widget_value(BY_KEY["speed"], speed)
 
     def handles(self) -> list:
         """Every input handle of this panel (for the guard's lists)."""
         return list(self.widgets.values()) + [self.grade, self.new_set, self.sweep_apply, self.reset_view]
-
-
-SETTINGS_BY_KEY = {p.key: p for p in SETTINGS}
 
 
 def _widget_value(p: Param, value):
