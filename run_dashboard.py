@@ -152,17 +152,19 @@ def main(argv: list[str] | None = None) -> int:
             _check_state_file(Path(args.state_file).expanduser())
         key, generated = _presenter_key(args, _is_loopback(args.host))
         from dashboard.app import serve
+        from dashboard.case_library import CaseLibrary
         from dashboard.export import read_dashboard_comments
         from presets import DEFAULT_PRESET
+        from solver.textfile import read_input_text
 
         preset, extra, view = args.preset or DEFAULT_PRESET, {}, {}
         path = Path(preset)
         if path.suffix == ".toml" or path.exists():
             if not path.is_file():
                 raise InputError("--preset", f"file not found: {path}")
-            label = f"file: {path.name}"
+            label = CaseLibrary.label_for_file(str(path))
             extra[label] = str(path)
-            view = read_dashboard_comments(path.read_text(encoding="utf-8"))
+            view = read_dashboard_comments(read_input_text(path, "--preset"))  # bounded, regular file, UTF-8
             preset = label
         speed = args.speed if args.speed is not None else view.get("speed", 1.0)
         speed = in_range("--speed", speed, lo=0.05, hi=5.0)
