@@ -7,7 +7,9 @@ from __future__ import annotations
 
 import argparse
 import ipaddress
+import contextlib
 import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -130,7 +132,54 @@ def _is_loopback(host: str) -> bool:
         return False
 
 
+class _StopRequest:
+    """Ctrl-C (SIGINT) or SIGTERM, turned into one clean stop.
+
+    Both are handled explicitly: a shell that starts a program in the background (a script's `cmd &`, a CI runner)
+    sets SIGINT to "ignore", and Python keeps an inherited "ignore", so "Ctrl-C stops" would silently not hold; a
+    service manager stops with SIGTERM, which by default kills without closing. A signal during the start only
+    records the request (the threads being started are then closed once the start is done); a second signal, or one
+    while serving, interrupts the wait at once."""
+
+    def __init__(self):
+        self.requested = False
+        self.serving = False
+
+    def handle(self, signum, frame):
+        again = self.requested
+        self.requested = True
+        if self.serving or again:
+            raise KeyboardInterrupt
+
+    @contextlib.contextmanager
+    def installed(self):
+        before = {sig: signal.signal(sig, self.handle) for sig in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            yield self
+        finally:
+            for sig, handler in before.items():
+                signal.signal(sig, handler)
+
+    def wait(self) -> None:
+        """Return once a stop is requested (at once if one came during the start)."""
+        try:
+            self.serving = True
+            while not self.requested:
+                # short naps: a process-directed signal may be taken by one of the server's threads, and then
+                # Python runs the handler only when the main thread next wakes (a long sleep hung the stop)
+                time.sleep(0.25)
+        except KeyboardInterrupt:
+            pass
+        finally:
+            self.serving = False
+
+
 def main(argv: list[str] | None = None) -> int:
+    with _StopRequest().installed() as stop:
+        return _main(argv, stop)
+
+
+def _main(argv: list[str] | None, stop: _StopRequest) -> int:
     args = build_parser().parse_args(argv)
     from solver.validation import InputError, in_range
 
@@ -196,17 +245,16 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as err:  # e.g. an address that is not on this machine
         print(f"error: cannot serve on {args.host}:{args.port}: {err}", file=sys.stderr)
         return 2
-    shown = "localhost" if args.host in ("127.0.0.1", "localhost") else args.host
-    if generated:
-        _print_key_once(tty, key)
-    how = f"{args.mode} mode" + (", presenter key set" if key else "") + (
-        f", at most {args.max_clients} browsers" if args.max_clients else "")
-    print(f"spurdyn dashboard on http://{shown}:{dash.port}/  (preset {preset}, Ω = {speed:g}; {how}; Ctrl-C stops)",
-          flush=True)
-    try:
-        while True:
-            time.sleep(3600)
-    except KeyboardInterrupt:
+    try:  # from here on every way out closes the server, its worker processes and the state file
+        shown = "localhost" if args.host in ("127.0.0.1", "localhost") else args.host
+        if generated:
+            _print_key_once(tty, key)
+        how = f"{args.mode} mode" + (", presenter key set" if key else "") + (
+            f", at most {args.max_clients} browsers" if args.max_clients else "")
+        print(f"spurdyn dashboard on http://{shown}:{dash.port}/  (preset {preset}, Ω = {speed:g}; {how}; "
+              f"Ctrl-C stops)", flush=True)
+        stop.wait()
+    except KeyboardInterrupt:  # a second signal before the wait began
         pass
     finally:
         dash.close()

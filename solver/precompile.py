@@ -103,7 +103,8 @@ class Estimate:
         left = self.seconds - elapsed_s
         if left >= 0.5:
             return f"{what}, {left:.0f} s left ({self.basis})"
-        return f"{what}, taking longer than the {self.seconds:.0f} s expected ({self.basis}), {elapsed_s:.0f} s so far"
+        expected = f"the {self.seconds:.0f} s expected" if self.seconds >= 0.5 else "expected (under 1 s)"  # not "0 s"
+        return f"{what}, taking longer than {expected} ({self.basis}), {elapsed_s:.0f} s so far"
 
 
 def _read_record(folder: Path | None) -> dict:

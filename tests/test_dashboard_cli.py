@@ -50,6 +50,32 @@ def test_busy_port_is_an_error_and_other_hosts_warn():
         assert r.returncode == 2 and "already in use" in r.stderr
 
 
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def _start(*args, **popen):
+    """run_dashboard.py started, read up to its 'dashboard on' line; returns (process, lines read)."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(ROOT / ".numba_cache"), PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen([sys.executable, str(ROOT / "run_dashboard.py"), "--port", str(_free_port()),
+                             "--no-animation", *args], cwd=ROOT, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, **popen)
+    out = []
+    for line in proc.stdout:
+        out.append(line)
+        if "spurdyn dashboard on" in line:
+            break
+    return proc, "".join(out)
+
+
+def _ignore_sigint():  # what a shell does to a program it starts in the background (a CI runner's `cmd &`)
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def test_exported_setting_file_starts_the_dashboard_where_it_was(tmp_path):
     import signal
 
@@ -61,23 +87,28 @@ def test_exported_setting_file_starts_the_dashboard_where_it_was(tmp_path):
     s = settings_from_case(base, "cnh-28-43", 1.234).replace(seed=77, sweep_points=40)
     path = tmp_path / "lecture.toml"
     path.write_text(setting_toml(case_from_settings(base, s), s))
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        port = sock.getsockname()[1]
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(ROOT / ".numba_cache"), PYTHONUNBUFFERED="1")
-    proc = subprocess.Popen([sys.executable, str(ROOT / "run_dashboard.py"), "--port", str(port), "--preset",
-                             str(path), "--no-animation"], cwd=ROOT, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+    proc, out = _start("--preset", str(path))
     try:
-        out = []
-        for line in proc.stdout:
-            out.append(line)
-            if "spurdyn dashboard on" in line:
-                break
-        assert "preset file: lecture.toml, Ω = 1.234" in "".join(out), "".join(out)
+        assert "preset file: lecture.toml, Ω = 1.234" in out, out
     finally:
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(signal.SIGTERM)
         proc.wait(timeout=30)
+
+
+@pytest.mark.parametrize("signame", ["SIGINT", "SIGTERM"])
+def test_ctrl_c_and_sigterm_stop_the_server_cleanly_even_when_sigint_was_inherited_ignored(signame):
+    import signal
+
+    proc, out = _start(preexec_fn=_ignore_sigint)
+    try:
+        assert "spurdyn dashboard on" in out, out
+        proc.send_signal(getattr(signal, signame))
+        rest, _ = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, rest
+    assert "Server stopped" in rest and "Traceback" not in rest, rest
 
 
 def test_exported_setting_reproduces_the_dashboard_solve_through_the_solver_cli(tmp_path):

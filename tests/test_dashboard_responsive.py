@@ -155,9 +155,12 @@ def test_session_holds_the_animation_from_request_to_drawn_answer(make):
 
 
 # --- warm at first start ------------------------------------------------------------------------------------------
-def test_countdown_while_the_solver_compiles_then_ready(make):
+def test_countdown_while_the_solver_compiles_then_ready(make, monkeypatch):
     from dashboard.worker import Event
+    from solver import precompile
 
+    # a known estimate: this machine's measured one may be under a second, and past before the page is read
+    monkeypatch.setattr(precompile, "estimate", lambda: precompile.Estimate(False, 60.0, "a test's estimate"))
     ready = threading.Event()
     s, gui, pl, _ = make(ready=ready)
     # the estimate is read on the countdown's own thread (it imports numba), then shown through the inbox
@@ -188,6 +191,7 @@ def test_estimate_text_never_counts_below_zero():
     late = e.text(20.0)
     assert "left" not in late and "taking longer than the 12 s expected" in late and "20 s so far" in late
     assert Estimate(True, 2.0, "x").text(0.0).startswith("loading the compiled solver")
+    assert "taking longer than expected (under 1 s)" in Estimate(True, 0.3, "x").text(2.0)
 
 
 def test_kernels_cached_follows_the_stale_cache_stamp(tmp_path, monkeypatch):
