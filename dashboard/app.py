@@ -19,7 +19,8 @@ from solver.validation import InputError
 
 from .case_library import CaseLibrary
 from .session import Lanes, Session
-from .worker import POINT_CACHE_BYTES, SWEEP_CACHE_BYTES, SolverWorker
+from .result_cache import POINT_CACHE_BYTES, SWEEP_CACHE_BYTES
+from .worker import SolverWorker
 
 
 class Dashboard:

@@ -8,14 +8,14 @@ sees and moves the same state) or ``client.gui``/``client.scene`` for a private 
   :class:`~dashboard.panels.exports.ExportsPanel` and the 3D :class:`~dashboard.scene3d.GearScene`,
 
 and owns a :class:`~dashboard.state.SessionState` through an :class:`~dashboard.state.Inbox` (the lock story is
-in dashboard/state.py). Panels report user actions by callbacks; the session posts them to its inbox, asks the
-solver lanes, and hands results back to the panels to draw. The classroom hooks: ``may_control(client)``
+in dashboard/state.py). Panels report user actions by callbacks; the session posts them to its inbox and asks the
+solver lanes. Two collaborators share its state on the same thread: :class:`~dashboard.session_results.ResultViews`
+draws the lanes' answers, :class:`~dashboard.session_refusals.Refusals` says why an input was refused. The classroom hooks: ``may_control(client)``
 (presenter key), ``on_settings(settings)`` (state file), ``on_pair_changed(pair)`` (camera).
 """
 from __future__ import annotations
 
 import threading
-import time
 from dataclasses import dataclass
 
 from solver.validation import InputError, in_range
@@ -27,21 +27,19 @@ from .jobs import PointRequest, SweepRequest
 from .panels.controls import ControlsPanel
 from .panels.exports import ExportsPanel, ExportSnapshot, export_files
 from .panels.field_marks import FieldMarks
-from .panels.info import error_source_text, pair_text, rpm_text, table_locks_text
 from .panels.page import add_page_fixes
 from .panels.plots import PlotsPanel
 from .panels.status import StatusPanel
-from .params import BY_KEY, ERROR_SOURCES, SETTINGS
+from .params import BY_KEY, SETTINGS
 from .scene3d import GearScene
-from .settings import CUSTOM, base_tolerance_um, case_from_settings, iso_tolerance_um, matching_grade, new_seed, settings_from_case
+from .session_refusals import PICKER_FIELD, Refusals
+from .session_results import ResultViews
+from .settings import CUSTOM, case_from_settings, iso_tolerance_um, matching_grade, new_seed, settings_from_case
 from .state import Inbox, SessionState
 from .warmup_status import WarmupStatus
-from .worker import Event, SolverWorker
+from .worker import SolverWorker
 
-_clock = time.perf_counter  # submit → drawn, for the status (a test swaps it for a fake clock)
-_PICKER_FIELD = "Speed from diagram Ω"
 SWEEP_DEBOUNCE_S = 0.6  # a case change restarts the sweep only after the sliders rest this long
-PROGRESS_INTERVAL_S = 0.25  # at most 4 progress updates a second reach the browsers
 # The slider values a grade or a new gear set keeps as the widgets show them (they change tolerance / seed only)
 _KEPT_ON_REDRAW = tuple(p.key for p in SETTINGS if p.change in ("case", "speed") and p.key not in
                         ("tolerance_um", "seed"))
@@ -83,8 +81,8 @@ class Session:
         self.state = SessionState(base_case=base, case=base, settings=settings)
         self.inbox = Inbox("session")
         self._warmup: WarmupStatus | None = None  # the countdown while the solver compiles (inbox thread)
-        self.lanes: Lanes = lanes_factory(lambda ev: self.inbox.post(self._on_point_event, ev),
-                                          lambda ev: self.inbox.post(self._on_sweep_event, ev))
+        self.lanes: Lanes = lanes_factory(lambda ev: self.inbox.post(self.results.on_point_event, ev),
+                                          lambda ev: self.inbox.post(self.results.on_sweep_event, ev))
         gui.add_markdown("**spurdyn** · spur gear pair with backlash, mesh stiffness and profile errors "
                          "(Bonori & Pellicano 2007)")
         add_page_fixes(gui)
@@ -98,6 +96,11 @@ class Session:
         self.gears.animate = animation
         self.controls.widgets["animate"].value = animation
         self.gears.set_pair(base.pair)
+        self.refusals = Refusals(state=self.state, controls=self.controls, marks=self.marks, status=self.status,
+                                 plots=self.plots)
+        self.results = ResultViews(state=self.state, status=self.status, plots=self.plots, controls=self.controls,
+                                   gears=self.gears, flush=self._flush, warmup_done=self._warmup_done,
+                                   request_point=self._request_point)
         self.gears.start()
         self.inbox.post(self._start)
 
@@ -116,7 +119,7 @@ class Session:
     # --- from other threads: each posts to the inbox ---
     def report_input_error(self, reason: str) -> None:
         """A refused value (by the guard, a range check, a preset file): shown until the inputs change."""
-        self.inbox.post(self._report_input_error, reason)
+        self.inbox.post(self.refusals.report, reason)
 
     def apply_settings(self, settings) -> None:
         """Show and solve saved settings (a restart with --state-file)."""
@@ -150,8 +153,8 @@ class Session:
         ready = getattr(self.lanes.point, "ready", None)  # a SolverWorker still compiling: count down on the page
         if ready is not None and not ready.is_set():
             self._warmup = WarmupStatus(lambda text: self.inbox.post(self._show_warmup, text)).start()
-        self._refresh_info()
-        self._lock_table_widgets()
+        self.results.refresh_info()
+        self.refusals.lock_table_widgets()
         self._request_point()
         self._request_sweep()
 
@@ -171,10 +174,10 @@ class Session:
         if kind == "preset":
             self._load_preset(str(c.value("preset")))
         elif kind == "case":
-            self._table_keeps_its_values()
+            self.refusals.table_keeps_its_values()
             c.grade.value = matching_grade(st.case.pair, c.read_tolerance())
             self._case_changed()
-            self._lock_table_widgets()
+            self.refusals.lock_table_widgets()
         elif kind == "speed":
             st.marker_dirty = True  # the diagrams' speed marker follows once the new point is drawn
             self._request_point()
@@ -184,7 +187,7 @@ class Session:
                 try:
                     tol = iso_tolerance_um(st.case.pair, grade)
                 except InputError as err:
-                    self._report_input_error(str(err))
+                    self.refusals.report(str(err))
                     return
                 c.show(st.settings.replace(tolerance_um=tol, **self._kept()), grade=str(c.grade.value))
                 self._case_changed()
@@ -194,7 +197,7 @@ class Session:
         elif kind == "sweep":
             self._request_sweep()
         elif kind == "view":
-            self._draw_point()
+            self.results.draw_point()
         elif kind == "animation":
             self.gears.animate = bool(c.value("animate"))
             self.gears.rate_cycles_per_s = float(c.value("rate"))
@@ -213,28 +216,28 @@ class Session:
         try:
             base = self.library.load(name)
         except InputError as err:
-            self._report_input_error(str(err))
+            self.refusals.report(str(err))
             return
         st.base_case = base
         st.settings = settings_from_case(base, name, self.controls.value("speed") if speed is None else speed,
                                          previous=st.settings)
         self.controls.show(st.settings, grade=matching_grade(base.pair, st.settings.tolerance_um))
         st.case = base
-        self._lock_table_widgets()
+        self.refusals.lock_table_widgets()
         self.gears.set_pair(base.pair)
         if self.on_pair_changed is not None:
             self.on_pair_changed(base.pair)
         st.sweep_runs = []
-        self._refresh_info()
+        self.results.refresh_info()
         self._request_point()
         self._request_sweep()
 
     def _goto_speed(self, speed) -> None:
         p = BY_KEY["speed"]
         try:
-            v = in_range(_PICKER_FIELD, speed, lo=p.lo, hi=p.hi)
+            v = in_range(PICKER_FIELD, speed, lo=p.lo, hi=p.hi)
         except InputError as err:
-            self._report_input_error(str(err), err.field)
+            self.refusals.report(str(err), err.field)
             return
         self.controls.set_speed(v)
         self.state.marker_dirty = True
@@ -248,59 +251,6 @@ class Session:
         if self._request_point():
             self._request_sweep()
 
-    # --- refused inputs: at the field and in the status ---
-    def _report_input_error(self, reason: str, field: str | None = None) -> None:
-        """Show why a value was refused, at its field too; the widget goes back to the last accepted value."""
-        c, st = self.controls, self.state
-        p = c.param_of(field) if field else None
-        if p is not None:
-            c.restore(p.key, st.settings)
-            if p.key == "tolerance_um":
-                c.grade.value = matching_grade(st.case.pair, st.settings.tolerance_um)
-            self.marks.mark(c.widgets[p.key], reason)
-        elif field == _PICKER_FIELD:
-            self.plots.follow_speed(st.settings.speed)
-            self.marks.mark(self.plots.pickers[0][0], reason)
-        st.inputs_at_error = c.raw_values()  # after the snap back: the line stays until the inputs change
-        self.status.set(input_error=reason)
-
-    def _clear_errors(self) -> None:
-        """A new request: the solver's last error is over; a refused input only once the inputs differ."""
-        self.status.line.set(error="")
-        if self.controls.raw_values() != self.state.inputs_at_error:
-            self.status.line.set(input_error="")
-            self.marks.clear()
-
-    def _table_keeps_its_values(self) -> None:
-        """With the paper's table the tolerance and the seed are the preset's. viser 1.1.1 disables a slider's
-        track but not its number box, so a typed tolerance is put back, and said so at the field (a value out of
-        range is refused as such by the reading that follows)."""
-        c, st = self.controls, self.state
-        if str(c.value("error_source")) != ERROR_SOURCES["table"]:
-            return
-        try:
-            BY_KEY["tolerance_um"].validate(c.read_tolerance())
-            BY_KEY["seed"].validate(c.value("seed"))
-        except InputError:
-            return
-        fixed = st.settings.replace(tolerance_um=base_tolerance_um(st.base_case), seed=st.base_case.seed)
-        typed = [k for k in ("tolerance_um", "seed") if (c.read_tolerance() if k == "tolerance_um" else
-                                                        c.value(k)) != getattr(fixed, k)]
-        for key in typed:
-            c.restore(key, fixed)
-        was_table = st.settings.error_source == ERROR_SOURCES["table"]
-        if typed and was_table:  # typed while the table was on (not a switch back to the table)
-            reason = f"{BY_KEY[typed[0]].field} {table_locks_text()}"
-            st.inputs_at_error = c.raw_values()
-            self.marks.mark(c.widgets[typed[0]], reason)
-            self.status.set(input_error=reason)
-
-    def _lock_table_widgets(self) -> None:
-        """The paper's table ignores tolerance and seed: their widgets are disabled, saying why."""
-        c = self.controls
-        table = str(c.value("error_source")) == ERROR_SOURCES["table"]
-        c.errors_from_table(table, table_locks_text())
-
     # --- requests ---
     def _read(self):
         """(Settings, Case) from the GUI, or None after reporting the bad input (status and field)."""
@@ -308,7 +258,7 @@ class Session:
             s = self.controls.read()
             case = case_from_settings(self.state.base_case, s)
         except InputError as err:
-            self._report_input_error(str(err), err.field)
+            self.refusals.report(str(err), err.field)
             return None
         return s, case
 
@@ -319,7 +269,7 @@ class Session:
         st = self.state
         st.settings, st.case = got
         s = st.settings
-        self._clear_errors()
+        self.refusals.clear()
         self.status.set(point=f"Plots: solving Ω = {s.speed:.3f}…")
         self.plots.set_busy("point", True)
         self.gears.hold()  # no 3D frame in the browser's queue ahead of the answer (dashboard/scene3d.py)
@@ -330,8 +280,7 @@ class Session:
                                       key=("point", st.case, s.speed, init))
         st.point_case = st.case
         self.plots.follow_speed(s.speed)
-        st.point_submitted_s[gen] = _clock()
-        st.described[gen] = f"T = {s.torque_Nm:g} N m, ζ = {s.damping_ratio:g}, Ω = {s.speed:.3f}"
+        self.results.submitted(gen, f"T = {s.torque_Nm:g} N m, ζ = {s.damping_ratio:g}, Ω = {s.speed:.3f}")
         st.forget_before(gen)
         self._settings_applied()
         return True
@@ -352,7 +301,7 @@ class Session:
         self.state.settings = s  # the sweep settings it ran with are the accepted ones now
         req = SweepRequest(case, s.sweep_start, s.sweep_stop, s.sweep_points, s.sweep_direction, s.sweep_reference)
         self.state.sweep_refining = True
-        self._clear_errors()
+        self.refusals.clear()
         self.status.set(sweep="Diagrams: sweep: queued")
         self.plots.set_busy("sweep", True)
         gen = self.lanes.sweep.submit("dashboard.jobs:sweep", req, key=("sweep", req))
@@ -365,115 +314,6 @@ class Session:
                 self.on_settings(self.state.settings)
             except Exception as exc:  # a full disk must not stop the lecture
                 self.status.set(error=f"could not save the state file: {exc}")
-
-    # --- results ---
-    def _on_point_event(self, ev: Event) -> None:
-        if ev.stale and ev.kind != "restarted":
-            return
-        st, status = self.state, self.status
-        if ev.kind == "result":
-            t0 = st.point_submitted_s.pop(ev.gen, None)
-            st.point_result = ev.result
-            self._draw_point()
-            took = f"updated in {_clock() - t0:.1f} s" if t0 is not None else "updated"
-            if not st.first_done:
-                self._warmup_done()
-            what = st.described.pop(ev.gen, f"Ω = {ev.result.response.speed:.3f}")
-            why = ""
-            if ev.cached:
-                why = " (a remembered result)"
-            elif not st.first_done:  # the first request also waited for the solver to start
-                why = " (the solver was starting)"
-            st.first_done = True
-            status.line.set(point=f"Plots: {took}, {what}{why}", warning="; ".join(ev.result.warnings))
-            self.controls.rpm.content = rpm_text(ev.result, st.settings.speed)
-            self._refresh_info()
-        elif ev.kind == "error":
-            self.plots.set_busy("point", False, "not updated: the solve failed")
-            status.line.set(point="Plots: the solve failed", error=ev.message.splitlines()[0])
-        elif ev.kind == "restarted":
-            status.line.set(error=f"the solver was restarted: {ev.message}")
-        elif ev.kind == "ready":
-            self._warmup_done()
-            status.line.set(ready=f"solver ready after {ev.seconds:.1f} s" + (f"; {ev.message}" if ev.message else ""))
-        status.show()
-
-    def _on_sweep_event(self, ev: Event) -> None:
-        if ev.stale and ev.kind != "restarted":
-            return
-        st, status = self.state, self.status
-        if ev.kind == "progress":
-            now = time.monotonic()
-            if now - st.last_progress_s < PROGRESS_INTERVAL_S:
-                return
-            st.last_progress_s = now
-            percent = 100.0 * ev.done / max(ev.total, 1)
-            status.show_progress(percent)
-            status.line.set(sweep=f"Diagrams: sweep {percent:.0f} % done")
-        elif ev.kind in ("partial", "result"):
-            final = ev.kind == "result" and ev.result.final
-            st.sweep_runs, st.sweep_refining = ev.result.runs, not final
-            self._redraw_sweeps()
-            self.plots.show_notable(st.sweep_runs)
-            if final:
-                status.show_progress(None)
-                # the worker's own time for the sweep (the point lane's wall time would include the queue)
-                how = " (a remembered result)" if ev.cached else f" in {ev.seconds:.1f} s"
-                status.line.set(sweep=f"Diagrams: sweep done{how}, {len(st.sweep_runs)} runs",
-                                sweep_warning="; ".join(ev.result.warnings))
-                self.plots.set_busy("sweep", False)
-                if st.settings.start_from != attractors.REST and st.point_case == st.sweep_case:
-                    self._request_point()  # the branch's state it starts from is known now
-            else:
-                status.line.set(sweep="Diagrams: coarse sweep shown, refining…")
-        elif ev.kind == "cancelled":
-            status.show_progress(None)
-            status.line.set(sweep="Diagrams: sweep stopped (the inputs changed)")
-        elif ev.kind == "error":
-            status.show_progress(None)
-            self.plots.set_busy("sweep", False, "not updated: the sweep failed")
-            status.line.set(sweep="Diagrams: the sweep failed", error=ev.message.splitlines()[0])
-        elif ev.kind == "restarted":
-            status.line.set(error=f"the sweep solver was restarted: {ev.message}")
-        status.show()
-
-    # --- drawing ---
-    def _draw_point(self) -> None:
-        st = self.state
-        res = st.point_result
-        if res is None:
-            return
-        c = self.controls
-        note = attractors.comparison(res.response, self._matching_runs(), st.settings.start_from)
-        self.plots.draw_point(res.response, show_x=bool(c.value("show_x")), show_error=bool(c.value("show_error")),
-                              show_contact=bool(c.value("show_contact")), flush=self._flush,
-                              notes=[n for n in (st.start_note, note) if n])
-        self.gears.set_response(res.response)  # the 3D view follows the orbit the chosen start settled on
-        if st.marker_dirty or self._matching_runs():
-            st.marker_dirty = False
-            self._flush()
-            self._redraw_sweeps()
-        self.gears.resume()
-
-    def _matching_runs(self) -> list:
-        """The sweeps, if they are of the case the point was solved for (else the point is not drawn on them)."""
-        st = self.state
-        return st.sweep_runs if st.sweep_runs and st.sweep_case == st.point_case else []
-
-    def _redraw_sweeps(self) -> None:
-        st = self.state
-        point = st.point_result.response if (st.point_result is not None and self._matching_runs()) else None
-        self.plots.draw_sweeps(st.sweep_runs, current_speed=float(self.controls.value("speed")),
-                               refining=st.sweep_refining, point=point, point_label=str(st.settings.start_from))
-        if point is not None:
-            note = attractors.comparison(point, st.sweep_runs, st.settings.start_from)
-            self.plots.set_sweep_note(note)
-
-    def _refresh_info(self) -> None:
-        st = self.state
-        self.controls.pair_info.content = pair_text(st.case, st.settings, st.base_case)
-        rms = st.point_result.error_rms_um if (st.point_result is not None and st.point_case == st.case) else None
-        self.controls.error_info.content = error_source_text(st.case, rms_um=rms)
 
     def _export(self, kind: str, client) -> None:
         """The snapshot is taken here, in order with the state; the file is built and sent on the one export

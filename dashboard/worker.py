@@ -28,14 +28,15 @@ A supervisor in the parent restarts the child when it dies or when a job exceeds
 from __future__ import annotations
 
 import collections
-import importlib
 import multiprocessing as mp
-import os
 import threading
 import time
 import traceback
 from dataclasses import dataclass
 from typing import Any, Callable, Hashable
+
+from .result_cache import ResultCache
+from .worker_child import child_main
 
 
 @dataclass(frozen=True)
@@ -54,169 +55,6 @@ class Event:
     cached: bool = False  # served from the result cache without running
     key: Hashable = None  # the cache key of the job
     retrying: bool = False  # restarted: the new process runs the job again (or a newer one sent meanwhile)
-
-
-class JobContext:
-    """Handed to a job function in the child: progress, cancellation and progressive (partial) results."""
-
-    def __init__(self, gen: int, latest: Callable[[], int], send: Callable[[tuple], None]):
-        self.gen = gen
-        self._latest = latest
-        self._send = send
-
-    def should_stop(self) -> bool:
-        return self._latest() != self.gen
-
-    def progress(self, done: int, total: int) -> None:
-        self._send(("progress", self.gen, int(done), int(total)))
-
-    def partial(self, result: Any) -> None:
-        self._send(("partial", self.gen, result))
-
-
-def _resolve(spec: str) -> Callable:
-    module, _, name = spec.partition(":")
-    return getattr(importlib.import_module(module), name)
-
-
-def _child_main(conn, warmup: str | None) -> None:  # pragma: no cover - runs in the spawned process
-    send_lock = threading.Lock()
-    mailbox: dict[str, Any] = {"job": None, "latest": 0}
-    cond = threading.Condition()
-
-    def send(msg: tuple) -> None:
-        with send_lock:
-            conn.send(msg)
-
-    def listen() -> None:
-        while True:
-            try:
-                msg = conn.recv()
-            except (EOFError, OSError):
-                os._exit(0)  # the parent is gone: nothing left to serve
-            with cond:
-                dropped = mailbox["job"] if msg[0] in ("job", "cancel") else None
-                if msg[0] == "job":
-                    mailbox["job"], mailbox["latest"] = msg, msg[1]
-                elif msg[0] == "cancel":
-                    mailbox["job"], mailbox["latest"] = None, msg[1]
-                if dropped is not None:  # never started: answered, so the parent's count of open jobs holds
-                    send(("cancelled", dropped[1]))
-                elif msg[0] == "stop":
-                    os._exit(0)
-                cond.notify()
-
-    threading.Thread(target=listen, daemon=True, name="worker-listen").start()
-    t0 = time.perf_counter()
-    err = ""
-    if warmup:
-        try:
-            _resolve(warmup)()
-        except Exception as exc:  # reported, the worker still serves (the first job then pays the compile)
-            err = f"{type(exc).__name__}: {exc}"
-    send(("ready", time.perf_counter() - t0, err))
-
-    from solver.cancel import Cancelled
-    from solver.validation import InputError
-
-    while True:
-        with cond:
-            while mailbox["job"] is None:
-                cond.wait()
-            _, gen, fn_spec, request = mailbox["job"]
-            mailbox["job"] = None
-        ctx = JobContext(gen, lambda: mailbox["latest"], send)
-        t1 = time.perf_counter()
-        try:
-            result = _resolve(fn_spec)(request, ctx)
-        except InputError as exc:
-            send(("error", gen, "input", str(exc)))
-            continue
-        except Cancelled:  # the job saw should_stop() True: superseded, not a failure
-            send(("cancelled", gen))
-            continue
-        except Exception as exc:
-            tb = traceback.format_exc(limit=-3)
-            send(("error", gen, "crash", f"{type(exc).__name__}: {exc}\n{tb}"))
-            continue
-        send(("result", gen, result, time.perf_counter() - t1))
-
-
-# Result caches by bytes. Measured on the default preset: a plain point solve is 0.3 MB, a sweep
-# bundle 0.03 MB, so these hold ~100 and ~500; a smoothing solve (≈ 620 MB at Ω = 1, α = 1e8 /m) is never
-# cached. Together they are most of what a long-running server may keep (flat within 50 MB).
-POINT_CACHE_BYTES = 32 << 20
-SWEEP_CACHE_BYTES = 16 << 20
-
-
-def result_nbytes(value, _depth: int = 0) -> int:
-    """The bytes of the arrays in a result (ndarrays, bytes/str, in dataclasses, lists, tuples, dicts): what a
-    cached result costs; the Python object overhead around them is small beside it (a point solve: ~100 B of
-    scalars, ~10⁵–10⁸ B of arrays)."""
-    import numpy as np
-
-    if isinstance(value, np.ndarray):
-        return int(value.nbytes)
-    if isinstance(value, (bytes, bytearray, str)):
-        return len(value)
-    if _depth > 8 or value is None or isinstance(value, (int, float, bool, complex)):
-        return 0
-    if isinstance(value, dict):
-        return sum(result_nbytes(v, _depth + 1) for v in value.values())
-    if isinstance(value, (list, tuple, set, frozenset)):
-        return sum(result_nbytes(v, _depth + 1) for v in value)
-    fields = getattr(value, "__dataclass_fields__", None)
-    if fields is not None:
-        return sum(result_nbytes(getattr(value, f, None), _depth + 1) for f in fields)
-    d = getattr(value, "__dict__", None)
-    return sum(result_nbytes(v, _depth + 1) for v in d.values()) if isinstance(d, dict) else 0
-
-
-class ResultCache:
-    """A small thread-safe LRU map: returning to an earlier setting is instant.
-
-    Bounded by count and, with ``max_bytes``, by the bytes of the cached results (:func:`result_nbytes`): a
-    smoothing point solve is 100–900 MB, so a bound by count alone let 64 entries hold gigabytes.
-    A result larger than the whole budget is not cached.
-    """
-
-    def __init__(self, max_entries: int = 64, max_bytes: int | None = None):
-        self.max_entries = max_entries
-        self.max_bytes = max_bytes
-        self._data: collections.OrderedDict = collections.OrderedDict()
-        self._sizes: dict = {}
-        self.nbytes = 0
-        self._lock = threading.Lock()
-        self.hits = self.misses = 0
-
-    def get(self, key: Hashable):
-        with self._lock:
-            if key in self._data:
-                self._data.move_to_end(key)
-                self.hits += 1
-                return self._data[key]
-            self.misses += 1
-            return None
-
-    def put(self, key: Hashable, value) -> None:
-        if key is None:
-            return
-        size = result_nbytes(value) if self.max_bytes is not None else 0
-        with self._lock:
-            if key in self._data:
-                self.nbytes -= self._sizes.pop(key, 0)
-                del self._data[key]
-            if self.max_bytes is not None and size > self.max_bytes:
-                return
-            self._data[key] = value
-            self._sizes[key] = size
-            self.nbytes += size
-            while len(self._data) > self.max_entries or (self.max_bytes is not None and self.nbytes > self.max_bytes):
-                old, _ = self._data.popitem(last=False)
-                self.nbytes -= self._sizes.pop(old, 0)
-
-    def __len__(self) -> int:
-        return len(self._data)
 
 
 class SolverWorker:
@@ -265,7 +103,7 @@ class SolverWorker:
     def start(self) -> "SolverWorker":
         with self._lock:
             parent_conn, child_conn = self._ctx.Pipe(duplex=True)
-            self._proc = self._ctx.Process(target=_child_main, args=(child_conn, self.warmup), daemon=True,
+            self._proc = self._ctx.Process(target=child_main, args=(child_conn, self.warmup), daemon=True,
                                            name=f"spurdyn-{self.name}")
             self._proc.start()
             child_conn.close()

@@ -329,7 +329,7 @@ def test_private_sessions_free_on_disconnect_even_while_building():
 
 def test_identical_requests_of_many_clients_run_once():
     sched = FairScheduler(2, FakeExecutor)
-    from dashboard.worker import ResultCache
+    from dashboard.result_cache import ResultCache
 
     cache = ResultCache(8)
     got = {}

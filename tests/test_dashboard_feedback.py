@@ -6,7 +6,7 @@ import re
 import numpy as np
 import pytest
 
-from dashboard import session as session_mod
+from dashboard import session_results
 from dashboard.jobs import PointRequest, SweepRequest, point, sweep
 from dashboard.panels.status import StatusLine
 from fake_gui import FakeClient
@@ -17,7 +17,7 @@ def test_point_and_sweep_lanes_time_their_own_requests(make, monkeypatch):
     """Both lanes number their requests from 1: with one shared timing dict the sweep's submit overwrote the
     point's and the status reported the wrong time."""
     clock = iter([100.0, 160.0, 1000.0])  # point submit, point result, spare (the sweep lane does not share it)
-    monkeypatch.setattr(session_mod, "_clock", lambda: next(clock))
+    monkeypatch.setattr(session_results, "_clock", lambda: next(clock))
     s, gui, pl, sl, _ = make()
     (gen_p, _, req), = pl.jobs
     (gen_s, _, _), = sl.jobs

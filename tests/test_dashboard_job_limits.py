@@ -15,7 +15,8 @@ import numpy as np
 
 from dashboard.classroom.fair_queue import FairScheduler
 from dashboard.jobs import PointRequest, SweepRequest, is_heavy
-from dashboard.worker import Event, ResultCache, SolverWorker, result_nbytes
+from dashboard.result_cache import ResultCache, result_nbytes
+from dashboard.worker import Event, SolverWorker
 from solver.model import Model
 
 PROBES = "tests.test_dashboard_worker"  # echo_after, run in the spawned child by name

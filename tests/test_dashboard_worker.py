@@ -10,7 +10,8 @@ import time
 
 import pytest
 
-from dashboard.worker import Event, ResultCache, SolverWorker
+from dashboard.result_cache import ResultCache
+from dashboard.worker import Event, SolverWorker
 from solver.cancel import Cancelled
 from solver.validation import InputError
 

@@ -275,7 +275,7 @@ class ScheduledLane:
     """A per-client lane with the ``SolverWorker`` interface, backed by a :class:`FairScheduler`."""
 
     def __init__(self, scheduler: FairScheduler, client, name: str, handler: Callable, cache=None, heavy=None):
-        from ..worker import ResultCache
+        from ..result_cache import ResultCache
 
         self._sched, self.client, self.name, self._handler = scheduler, client, name, handler
         self._heavy_sched, self._is_heavy = heavy if heavy is not None else (None, None)

@@ -249,7 +249,8 @@ def build_private(server, *, library, preset: str, speed: float, animation: bool
 
     from ..session import Lanes, Session
     from ..jobs import is_heavy
-    from ..worker import POINT_CACHE_BYTES, SWEEP_CACHE_BYTES, ResultCache, SolverWorker
+    from ..result_cache import POINT_CACHE_BYTES, SWEEP_CACHE_BYTES, ResultCache
+    from ..worker import SolverWorker
     from .fair_queue import FairScheduler
 
     counter = itertools.count(1)
