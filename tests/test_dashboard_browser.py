@@ -278,7 +278,12 @@ def test_sliders_update_plots_status_and_preset(server, browser, tmp_path_factor
     page.locator("label", has_text="ISO 1328 grade").first.click()
     page.get_by_role("option", name="ISO 1328-1:1995 grade 8").click()
     page.wait_for_function("() => document.body.innerText.includes('Errors generated from the K-chart')")
-    tol = float(slider(page, "Involute tolerance (µm)")[1].input_value())
+    # the grade reaches the tolerance box on the server's next round trip, after the error source's text above
+    tol_box = slider(page, "Involute tolerance (µm)")[1]
+    deadline = time.monotonic() + 20
+    while float(tol_box.input_value()) == 8.0 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    tol = float(tol_box.input_value())
     assert tol > 8.0  # grade 8 is looser than Table 1's grade 5 (8 µm)
     seed_id = page.locator("label", has_text="Seed").first.get_attribute("for")
     seed_before = page.locator(f'[id="{seed_id}"]').input_value()
