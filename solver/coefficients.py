@@ -1,5 +1,10 @@
 """Coefficients of the equation as compiled kernels: regime, κ(τ) on both flanks, ē and its derivatives, and the
-regime's linear force. Harmonics are held as (C, S) = amplitude·(cos phase, sin phase) arrays (see pack())."""
+regime's linear force. Harmonics are held as (C, S) = amplitude·(cos phase, sin phase) arrays (see pack()).
+
+Off-grid values of the error (crossings, turning points, Newton on a sub-step) come either from the harmonic sums
+or, for errors with thousands of harmonics (the full hunting-cycle spectrum), from a node table `et` interpolated
+by quintic Hermite polynomials (error_interp): one table lookup instead of a sum over every harmonic. An `et` with
+fewer than two rows means "no table: sum the harmonics"."""
 from __future__ import annotations
 
 import math
@@ -34,8 +39,42 @@ def _series(total, c1, s1, cc, ss):
 
 
 @njit(**HOT)
-def coefs_at(t, om, ka, kp, psi, ea, ep, ne):
-    """κ_drive(t), κ_back(t), ē''(t) at local time t, for off-grid points.
+def error_interp(t, om, ne, et):
+    """(ē, ē', ē'') at local time t from the node table et (rows + 1, 5): d^k ē/du^k, k = 0…4, at the nodes
+    u = 0, 1, …, rows of one forcing period (u in node spacings; the last row repeats the first), by the quintic
+    Hermite polynomial through (value, first, second derivative) at both ends of the node interval.
+
+    In node units the table does not depend on the speed (the nodes are a fixed fraction of the forcing period);
+    du/dτ = Ω·rows/(2π N_e) turns the derivatives back into τ ones. Interpolation error ≈ max|d⁶ē/du⁶|/46080:
+    ~1e-9 of ē'' for nodes on the coarse grid of an error resolved as the step choice resolves it.
+    """
+    rows = et.shape[0] - 1
+    rate = om * rows / (2.0 * math.pi * ne)
+    u = t * rate
+    j = int(math.floor(u))
+    th = u - j
+    j = j % rows
+    t2 = th * th
+    t3 = t2 * th
+    t4 = t3 * th
+    t5 = t4 * th
+    h0 = 1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5
+    h1 = th - 6.0 * t3 + 8.0 * t4 - 3.0 * t5
+    h2 = 0.5 * (t2 - 3.0 * t3 + 3.0 * t4 - t5)
+    h3 = 10.0 * t3 - 15.0 * t4 + 6.0 * t5
+    h4 = -4.0 * t3 + 7.0 * t4 - 3.0 * t5
+    h5 = 0.5 * (t3 - 2.0 * t4 + t5)
+    a0, a1, a2, a3, a4 = et[j, 0], et[j, 1], et[j, 2], et[j, 3], et[j, 4]
+    b0, b1, b2, b3, b4 = et[j + 1, 0], et[j + 1, 1], et[j + 1, 2], et[j + 1, 3], et[j + 1, 4]
+    e0 = h0 * a0 + h1 * a1 + h2 * a2 + h3 * b0 + h4 * b1 + h5 * b2
+    e1 = (h0 * a1 + h1 * a2 + h2 * a3 + h3 * b1 + h4 * b2 + h5 * b3) * rate
+    e2 = (h0 * a2 + h1 * a3 + h2 * a4 + h3 * b2 + h4 * b3 + h5 * b4) * (rate * rate)
+    return e0, e1, e2
+
+
+@njit(**HOT)
+def coefs_at(t, om, ka, kp, psi, ea, ep, ne, et):
+    """κ_drive(t), κ_back(t), ē''(t) at local time t, for off-grid points (ē'' from the table et when it has one).
 
     Harmonics are held as (C_i, S_i) = a_i (cos φ_i, sin φ_i) in (ka, kp) and (ea, ep), so that
     a_i cos(iθ − φ_i) = C_i cos iθ + S_i sin iθ and cos iθ, sin iθ follow by complex rotation (3 sin/cos pairs in
@@ -45,7 +84,9 @@ def coefs_at(t, om, ka, kp, psi, ea, ep, ne):
     kd = _series(1.0, math.cos(th), math.sin(th), ka, kp)
     kb = kd if psi == 0.0 else _series(1.0, math.cos(th - psi), math.sin(th - psi), ka, kp)
     e2 = 0.0
-    if ea.size:
+    if et.shape[0] > 1:
+        e2 = error_interp(t, om, ne, et)[2]
+    elif ea.size:
         w0 = om / ne
         ce, se = math.cos(w0 * t), math.sin(w0 * t)
         ci, si = ce, se
@@ -57,8 +98,11 @@ def coefs_at(t, om, ka, kp, psi, ea, ep, ne):
 
 
 @njit(**HOT)
-def error_at(t, om, ea, ep, ne):
-    """ē(t), ē'(t)."""
+def error_at(t, om, ea, ep, ne, et):
+    """ē(t), ē'(t) (from the table et when it has one)."""
+    if et.shape[0] > 1:
+        e0, e1, e2 = error_interp(t, om, ne, et)
+        return e0, e1
     e0 = 0.0
     e1 = 0.0
     w0 = om / ne

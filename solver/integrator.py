@@ -24,6 +24,7 @@ import numpy as np
 
 from .coefficients import coefs_at, error_at, regime_of  # noqa: F401  (re-exported: the kernels' public names)
 from .jit import HOT, JIT  # noqa: F401
+from .hunting import LONG_PERIOD, prepare_long
 from .rk4 import affine_onfly, base_tables, prepare, prepare_from, rk4_affine  # noqa: F401
 from .smooth import step_smooth  # noqa: F401
 from .switching import step_exact  # noqa: F401
@@ -53,10 +54,11 @@ def shared_tables(packed) -> bool:
 
 
 def base_for(model, n: int, packed) -> tuple:
-    """Speed-independent tables (κ_d, κ_b, g2, g0, g1) with ē'' = Ω²·g2, ē = g0, ē' = Ω·g1, for n coarse steps a
+    """Speed-independent tables (κ_d, κ_b, g2, g0, g1, et) with ē'' = Ω²·g2, ē = g0, ē' = Ω·g1, for n coarse steps a
     mesh period, by inverse FFT (O(P log P) instead of O(P·harmonics): an error over the hunting cycle has
     thousands of harmonics); cached per model. On a grid that is a fixed fraction of the period the phase of
-    every harmonic is independent of Ω."""
+    every harmonic is independent of Ω. et: the error's node table for off-grid values (coefficients.error_interp),
+    d^k ē/du^k for k = 0…4 on the coarse grid of a long forcing period (u in coarse steps), else one row (none)."""
     par, ipar, ka, kp, ea, ep = packed
     m, ne = int(ipar[2]), int(ipar[1])
     key = (model, n, m)
@@ -73,16 +75,36 @@ def base_for(model, n: int, packed) -> tuple:
     g2 = -_series(ea, ep, w * w, 2 * nf * m)
     g0 = _series(ea, ep, np.ones(ea.size), nf)[:-1]
     g1 = _series(ep, -ea, w, nf)[:-1]
-    hit = (kd, kb, g2, g0, g1)
+    hit = (kd, kb, g2, g0, g1, error_nodes(ea, ep, nf) if ne >= LONG_PERIOD else np.zeros((1, 5)))
     if len(_BASE) >= 32:
         _BASE.pop(next(iter(_BASE)))
     _BASE[key] = hit
     return hit
 
 
+def error_nodes(ea, ep, rows: int) -> np.ndarray:
+    """(rows + 1, 5): d^k ē/du^k, k = 0…4, at the nodes u = 0…rows of one forcing period (u in node spacings, the
+    last row a copy of the first): harmonic j turns 2πj/rows radians a node, so d/du multiplies it by 2πj/rows
+    and turns (C, S) into (S, −C)."""
+    wu = 2.0 * np.pi * np.arange(1, ea.size + 1) / rows
+    out = np.empty((rows + 1, 5))
+    coef = ((ea, ep), (ep, -ea), (-ea, -ep), (-ep, ea), (ea, ep))
+    for k, (cc, ss) in enumerate(coef):
+        out[:, k] = _series(cc, ss, wu ** k, rows)
+    return out
+
+
+def long_forcing(packed, options=None) -> bool:
+    """Whether the tables and the transient of a long forcing period (solver.hunting) are used."""
+    method = "hunting" if options is None else options.long_period
+    return method == "hunting" and shared_tables(packed) and int(packed[1][1]) >= LONG_PERIOD
+
+
 def tables(model, speed: float, options=None):
-    """(par, ipar, ka, kp, ea, ep, A, B, E) for a model at one speed, cached (a few recent speeds)."""
+    """(par, ipar, ka, kp, ea, ep, A, B, E, lz) for a model at one speed, cached (a few recent speeds); lz is the
+    bundle of lazily used tables (runner.no_lazy when B stores its sub-step rows)."""
     from .options import DEFAULT_OPTIONS, pack, steps_per_period
+    from .runner import no_lazy
 
     options = options or DEFAULT_OPTIONS
     key = (model, float(speed), options)
@@ -90,11 +112,15 @@ def tables(model, speed: float, options=None):
     if hit is None:
         n = int(steps_per_period(model, speed, options)[0])
         packed = pack(model, speed, n, options)
-        if shared_tables(packed):
-            om = float(speed)
-            hit = packed + prepare_from(packed[0], packed[1], *base_for(model, n, packed), om * om, om)
+        om = float(speed)
+        if long_forcing(packed, options):
+            kd, kb, g2, g0, g1, et = base_for(model, n, packed)
+            A, B, E, W = prepare_long(packed[0], packed[1], kd, kb, g2, g0, g1, om * om, om)
+            hit = packed + (A, B, E, (W, g2, kd, kb, et))
+        elif shared_tables(packed):
+            hit = packed + prepare_from(packed[0], packed[1], *base_for(model, n, packed)[:5], om * om, om) + (no_lazy(),)
         else:
-            hit = packed + prepare(*packed)
+            hit = packed + prepare(*packed) + (no_lazy(),)
         if len(_TABLES) >= 16:
             _TABLES.pop(next(iter(_TABLES)))
         _TABLES[key] = hit
@@ -122,13 +148,13 @@ def period_map(model, speed: float, state, n_periods: int = 1, with_jacobian: bo
 
     n_periods = integer("n_periods", n_periods, lo=1)
     z0, v0 = (real("state[0]", state[0]), real("state[1]", state[1]))
-    par, ipar, ka, kp, ea, ep, A, B, E = tables(model, speed, options)
+    par, ipar, ka, kp, ea, ep, A, B, E, lz = tables(model, speed, options)
     n, ne = int(ipar[0]), int(ipar[1])
     J = np.array([1.0, 0.0, 0.0, 1.0])
     dur = np.zeros(3)
     kf = (int(start_period) % ne) * n
     z, v, r, kf = advance(z0, v0, regime_of(z0), kf, n_periods * n, A, B, bool(with_jacobian), J, dur, par, ipar,
-                          ka, kp, ea, ep)
+                          ka, kp, ea, ep, lz)
     if not (math.isfinite(z) and math.isfinite(v)):
         raise InputError("state", f"diverged (z = {z}, z' = {v}) at speed {speed}")
     return np.array([z, v]), (J.reshape(2, 2).copy() if with_jacobian else None)

@@ -1,7 +1,7 @@
 """numba settings shared by the solver's kernels, and a guard against stale cached machine code.
 
 numba's on-disk cache (cache=True) keys each compiled function on its own source file only. The kernels inline
-one another across solver/coefficients.py, rk4.py, switching.py, smooth.py, periodicity.py and runner.py, so
+one another across the modules of kernel_sources.KERNEL_MODULES (coefficients.py, rk4.py, …, runner.py), so
 after an edit in one file the cached code of the others would be stale. :func:`drop_stale_cache` keeps a hash of
 all of them next to the cache and drops every kernel module's cached code when it changes.
 

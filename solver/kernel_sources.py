@@ -5,7 +5,7 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
-KERNEL_MODULES = ("coefficients", "rk4", "switching", "smooth", "periodicity", "runner")
+KERNEL_MODULES = ("coefficients", "rk4", "switching", "smooth", "periodicity", "steady", "hunting", "runner")
 
 
 def source_hash() -> str:

@@ -21,6 +21,7 @@ from .model import Model
 from .validation import InputError, in_range, integer
 
 STATUS_NAMES = ("not_periodic", "periodic", "periodic_newton", "capped")
+LONG_PERIOD_METHODS = ("hunting", "poincare")
 
 
 @dataclass(frozen=True)
@@ -42,6 +43,11 @@ class SolverOptions:
     nonperiodic_samples: Poincaré samples kept when no period is found (sweeps and simulate).
     harmonic_cutoff: harmonics with amplitude below this fraction of the largest do not set the step.
     smoothing_points: sub-steps across the tanh transition width when Model.smoothing is set.
+    long_period: how an error with a long forcing period (N_e ≥ 64 mesh periods and more than 32 harmonics: the
+        full hunting-cycle spectrum) is solved. "hunting" (default): coarse-step tables, the error interpolated
+        off the grid from a node table, a transient of about one forcing period (solver/hunting.py).
+        "poincare": the general path (sub-step tables, every harmonic summed off the grid, the Poincaré test
+        every forcing period): the reference the fast path is tested against, 100-1000x slower.
     """
 
     points_per_cycle: int = 64
@@ -57,6 +63,7 @@ class SolverOptions:
     nonperiodic_samples: int = 64
     harmonic_cutoff: float = 1e-6
     smoothing_points: float = 4.0
+    long_period: str = "hunting"
 
     def __post_init__(self):
         integer("options.points_per_cycle", self.points_per_cycle, lo=4, hi=1_000_000)
@@ -74,6 +81,8 @@ class SolverOptions:
         integer("options.nonperiodic_samples", self.nonperiodic_samples, lo=1, hi=1_000_000)
         in_range("options.harmonic_cutoff", self.harmonic_cutoff, lo=0.0, hi=1.0)
         in_range("options.smoothing_points", self.smoothing_points, lo=0.0, lo_open=True, hi=1e6)
+        if self.long_period not in LONG_PERIOD_METHODS:
+            raise InputError("options.long_period", f"must be one of {LONG_PERIOD_METHODS}, got {self.long_period!r}")
         object.__setattr__(self, "_hash", hash(tuple(getattr(self, f) for f in self.__dataclass_fields__)))
 
     def __hash__(self):  # cached: options are dictionary keys of the per-speed table caches

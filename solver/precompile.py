@@ -44,9 +44,10 @@ def warm_kernels() -> None:
 def _dispatchers() -> list:
     from numba.core.registry import CPUDispatcher
 
-    from . import coefficients, periodicity, rk4, runner, smooth, switching
+    from . import coefficients, hunting, periodicity, rk4, runner, smooth, steady, switching
 
-    return [v for mod in (coefficients, periodicity, rk4, runner, smooth, switching) for v in vars(mod).values()
+    return [v for mod in (coefficients, periodicity, rk4, runner, smooth, steady, switching, hunting)
+            for v in vars(mod).values()
             if isinstance(v, CPUDispatcher)]
 
 

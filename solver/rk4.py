@@ -42,18 +42,19 @@ def _compose(a, b):
 
 
 @njit(**HOT)
-def affine_onfly(t, length, r, m, par, ka, kp, ea, ep, ne):
-    """Affine map of m RK4 sub-steps of total `length` from local time t in regime r (direct coefficient sums)."""
+def affine_onfly(t, length, r, m, par, ka, kp, ea, ep, ne, et):
+    """Affine map of m RK4 sub-steps of total `length` from local time t in regime r (coefficients off the grid:
+    harmonic sums, the error from its node table et when it has one)."""
     c, load, om, psi = par[0], par[1], par[2], par[5]
     hs = length / m
-    kd, kb, e2 = coefs_at(t, om, ka, kp, psi, ea, ep, ne)
+    kd, kb, e2 = coefs_at(t, om, ka, kp, psi, ea, ep, ne, et)
     k0, f0 = _force(r, kd, kb, e2, load)
     out = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
     for i in range(m):
         ta = t + i * hs
-        kd, kb, e2 = coefs_at(ta + 0.5 * hs, om, ka, kp, psi, ea, ep, ne)
+        kd, kb, e2 = coefs_at(ta + 0.5 * hs, om, ka, kp, psi, ea, ep, ne, et)
         kh, fh = _force(r, kd, kb, e2, load)
-        kd, kb, e2 = coefs_at(ta + hs, om, ka, kp, psi, ea, ep, ne)
+        kd, kb, e2 = coefs_at(ta + hs, om, ka, kp, psi, ea, ep, ne, et)
         k1, f1 = _force(r, kd, kb, e2, load)
         out = _compose(out, rk4_affine(k0, kh, k1, f0, fh, f1, hs, c))
         k0, f0 = k1, f1
@@ -180,3 +181,31 @@ def prepare_from(par, ipar, kd, kb, g2, g0, g1, s2, s1):
                 A[r, k, 0], A[r, k, 1], A[r, k, 2], A[r, k, 3] = comp[r, 0], comp[r, 1], comp[r, 2], comp[r, 3]
             B[r, k, 0], B[r, k, 1] = comp[r, 4], comp[r, 5]
     return A, B, E
+
+
+@njit(**HOT)
+def sub_offset(rr, kf, i, B, lz, par, ipar):
+    """Offset (b_z, b_v) of RK4 sub-step i of coarse step kf in regime rr − 1.
+
+    From B's sub-step rows when it has them (prepare_from); tables of a long forcing period keep coarse rows only
+    (prepare_long) and the offset is W·(f0, f½, f1) from lz = (W, g2, κ_d, κ_b, et): the same products in the same
+    order as prepare_from, so both give the same bits."""
+    n, ne, m = ipar[0], ipar[1], ipar[2]
+    nf = n * ne
+    if B.shape[1] > nf:
+        q = nf + kf * m + i
+        return B[rr, q, 0], B[rr, q, 1]
+    W, g2, kd, kb = lz[0], lz[1], lz[2], lz[3]
+    w = W[rr, (kf % n) * m + i]
+    j = 2 * (kf * m + i)
+    jk = j % (2 * n * m)
+    s2, load = par[2] * par[2], par[1]
+    if rr == 2:
+        f0, fh, f1 = (load - s2 * g2[j] + 0.5 * kd[jk], load - s2 * g2[j + 1] + 0.5 * kd[jk + 1],
+                      load - s2 * g2[j + 2] + 0.5 * kd[jk + 2])
+    elif rr == 0:
+        f0, fh, f1 = (load - s2 * g2[j] - 0.5 * kb[jk], load - s2 * g2[j + 1] - 0.5 * kb[jk + 1],
+                      load - s2 * g2[j + 2] - 0.5 * kb[jk + 2])
+    else:
+        f0, fh, f1 = load - s2 * g2[j], load - s2 * g2[j + 1], load - s2 * g2[j + 2]
+    return w[0] * f0 + w[2] * fh + w[4] * f1, w[1] * f0 + w[3] * fh + w[5] * f1

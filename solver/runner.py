@@ -11,25 +11,34 @@ import math
 import numpy as np
 from numba import njit
 
-from .coefficients import coefs_at, error_at, regime_of
+from .coefficients import regime_of
+from .hunting import hunting_solve, prepare_long
 from .jit import HOT, JIT, drop_stale_cache
-from .rk4 import affine_onfly, prepare, prepare_from
-from .smooth import step_smooth
-from .switching import step_exact
 from .periodicity import minimal_period, residual
+from .rk4 import prepare, prepare_from
+from .smooth import step_smooth
+from .steady import DIVERGENCE_BOUND, record  # noqa: F401  (record re-exported: simulate's steady record)
+from .switching import step_exact
+
+
+@njit(**JIT)
+def no_lazy():
+    """The lazy-table bundle (W, g2, κ_d, κ_b, et) of tables that store their sub-step rows and sum the error's
+    harmonics off the grid (rk4.sub_offset, coefficients.error_interp): empty arrays of the right types."""
+    return np.zeros((3, 1, 6)), np.zeros(1), np.zeros(1), np.zeros(1), np.zeros((1, 5))
 
 
 @njit(**HOT)
-def advance(z, v, r, kf, nsteps, A, B, jac, J, dur, par, ipar, ka, kp, ea, ep):
+def advance(z, v, r, kf, nsteps, A, B, jac, J, dur, par, ipar, ka, kp, ea, ep, lz):
     """nsteps coarse steps from grid index kf. Returns (z, v, r, kf)."""
     nf = ipar[0] * ipar[1]
     smooth = par[4] > 0.0
     for _ in range(nsteps):
         if smooth:
-            z, v = step_smooth(z, v, kf, jac, J, dur, par, ipar, ka, kp, ea, ep)
+            z, v = step_smooth(z, v, kf, jac, J, dur, par, ipar, ka, kp, ea, ep, lz)
             r = regime_of(z)
         else:
-            z, v, r, nc = step_exact(z, v, r, kf, A, B, jac, J, dur, par, ipar, ka, kp, ea, ep)
+            z, v, r, nc = step_exact(z, v, r, kf, A, B, jac, J, dur, par, ipar, ka, kp, ea, ep, lz)
         kf += 1
         if kf == nf:
             kf = 0
@@ -37,7 +46,7 @@ def advance(z, v, r, kf, nsteps, A, B, jac, J, dur, par, ipar, ka, kp, ea, ep):
 
 
 @njit(**HOT)
-def advance_period(z, v, r, kf, A, B, E, dur, par, ipar, ka, kp, ea, ep, scales, J):
+def advance_period(z, v, r, kf, A, B, E, dur, par, ipar, ka, kp, ea, ep, lz, scales, J):
     """One mesh period (N steps) from grid index kf, tracking scales = [max |x̄|, max |x̄'|] on the grid."""
     n = ipar[0]
     nf = n * ipar[1]
@@ -45,10 +54,10 @@ def advance_period(z, v, r, kf, A, B, E, dur, par, ipar, ka, kp, ea, ep, scales,
     sx, sv = scales[0], scales[1]
     for _ in range(n):
         if smooth:
-            z, v = step_smooth(z, v, kf, False, J, dur, par, ipar, ka, kp, ea, ep)
+            z, v = step_smooth(z, v, kf, False, J, dur, par, ipar, ka, kp, ea, ep, lz)
             r = regime_of(z)
         else:
-            z, v, r, nc = step_exact(z, v, r, kf, A, B, False, J, dur, par, ipar, ka, kp, ea, ep)
+            z, v, r, nc = step_exact(z, v, r, kf, A, B, False, J, dur, par, ipar, ka, kp, ea, ep, lz)
         kf += 1
         if kf == nf:
             kf = 0
@@ -59,7 +68,7 @@ def advance_period(z, v, r, kf, A, B, E, dur, par, ipar, ka, kp, ea, ep, scales,
 
 
 @njit(**JIT)
-def newton_orbit(z0, v0, p, A, B, par, ipar, ka, kp, ea, ep, sx, sv, tol):
+def newton_orbit(z0, v0, p, A, B, par, ipar, ka, kp, ea, ep, lz, sx, sv, tol):
     """Newton on s ↦ Φ_p(s) − s from (z0, v0) at forcing phase 0.
 
     Returns (ok, z, v, iterations (−1: no convergence), J); ok only if converged, stable (both multipliers inside the unit circle)
@@ -72,7 +81,7 @@ def newton_orbit(z0, v0, p, A, B, par, ipar, ka, kp, ea, ep, sx, sv, tol):
     prev = np.inf
     for it in range(8):
         J[0], J[1], J[2], J[3] = 1.0, 0.0, 0.0, 1.0
-        zp, vp, rp, kf = advance(z, v, regime_of(z), 0, p * n, A, B, True, J, dur, par, ipar, ka, kp, ea, ep)
+        zp, vp, rp, kf = advance(z, v, regime_of(z), 0, p * n, A, B, True, J, dur, par, ipar, ka, kp, ea, ep, lz)
         gz, gv = zp - z, vp - v
         err = max(abs(gz) / sx, abs(gv) / sv)
         if err < tol:
@@ -95,7 +104,7 @@ def newton_orbit(z0, v0, p, A, B, par, ipar, ka, kp, ea, ep, sx, sv, tol):
 
 
 @njit(**JIT)
-def transient(z, v, A, B, E, par, ipar, ka, kp, ea, ep, cap, tol, max_mult, newton, newton_start, px, pv):
+def transient(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, max_mult, newton, newton_start, px, pv):
     """Integrate until the Poincaré section converges to a period-p orbit (p = q·N_e, q ≤ max_mult) or `cap`.
 
     px, pv (≥ cap) receive the Poincaré samples. Returns (z, v, periods, period, status).
@@ -113,7 +122,7 @@ def transient(z, v, A, B, E, par, ipar, ka, kp, ea, ep, cap, tol, max_mult, newt
     scales = np.zeros(2)
     newton_tol = max(1e-2 * tol, 1e-13)
     for per in range(cap):
-        z, v, r, kf = advance_period(z, v, r, kf, A, B, E, dur, par, ipar, ka, kp, ea, ep, scales, J)
+        z, v, r, kf = advance_period(z, v, r, kf, A, B, E, dur, par, ipar, ka, kp, ea, ep, lz, scales, J)
         px[per] = z + E[kf, 0]
         pv[per] = v + E[kf, 1]
         if (per + 1) % ne != 0:
@@ -138,7 +147,7 @@ def transient(z, v, A, B, E, par, ipar, ka, kp, ea, ep, cap, tol, max_mult, newt
             if res < tol * (1.0 - rho_p):
                 return z, v, npts, p, 1
             if newton and res < newton_start and npts >= next_try[q]:
-                ok, zs, vs, it, Jn = newton_orbit(z, v, p, A, B, par, ipar, ka, kp, ea, ep, sx, sv, newton_tol)
+                ok, zs, vs, it, Jn = newton_orbit(z, v, p, A, B, par, ipar, ka, kp, ea, ep, lz, sx, sv, newton_tol)
                 if ok:
                     return zs, vs, npts, p, 2
                 if it > 0:  # converged to an unstable orbit of this period: not the attractor, skip p from now
@@ -151,122 +160,8 @@ def transient(z, v, A, B, E, par, ipar, ka, kp, ea, ep, cap, tol, max_mult, newt
     return z, v, cap, 0, 3
 
 
-@njit(**HOT)
-def _turn_guess(x0, m0, x1, m1):
-    """θ in (0, 1) of the turning point of the Hermite cubic through (x0, slope m0), (x1, slope m1); −1 if none."""
-    qa, qb = 6 * x0 + 3 * m0 - 6 * x1 + 3 * m1, -6 * x0 - 4 * m0 + 6 * x1 - 2 * m1
-    if qa == 0.0:
-        return -m0 / qb if qb != 0.0 and 0.0 < -m0 / qb < 1.0 else -1.0
-    disc = qb * qb - 4 * qa * m0
-    if disc < 0.0:
-        return -1.0
-    for th in ((-qb - math.sqrt(disc)) / (2 * qa), (-qb + math.sqrt(disc)) / (2 * qa)):
-        if 0.0 < th < 1.0:
-            return th
-    return -1.0
-
-
-@njit(**HOT)
-def _extremum(z, v, r, kf, x0, xd0, x1, xd1, A, B, par, ipar, ka, kp, ea, ep):
-    """x̄ at its turning point inside a crossing-free coarse step.
-
-    The Hermite cubic of x̄ picks the RK4 sub-step holding the turning point; the state is carried there by the
-    sub-step tables; Newton on x̄'(θ) = 0 then runs on a single partial sub-step (one RK4 step of θ·h/m).
-    """
-    c, load, om, h, psi = par[0], par[1], par[2], par[3], par[5]
-    n, ne, m = ipar[0], ipar[1], ipar[2]
-    nf = n * ne
-    hs = h / m
-    th = _turn_guess(x0, h * xd0, x1, h * xd1)
-    if th < 0.0:
-        th = xd0 / (xd0 - xd1)
-    i = min(m - 1, int(th * m))
-    rr = r + 1
-    for k in range(i):  # carry the state to the start of sub-step i
-        qa, qb = n + (kf % n) * m + k, nf + kf * m + k
-        z, v = (A[rr, qa, 0] * z + A[rr, qa, 1] * v + B[rr, qb, 0],
-                A[rr, qa, 2] * z + A[rr, qa, 3] * v + B[rr, qb, 1])
-    t = kf * h + i * hs
-    u = min(max(th * m - i, 1e-6), 1.0)  # position inside the sub-step
-    val = x0
-    for _ in range(8):
-        sub = affine_onfly(t, u * hs, r, 1, par, ka, kp, ea, ep, ne)
-        zt = sub[0] * z + sub[1] * v + sub[4]
-        vt = sub[2] * z + sub[3] * v + sub[5]
-        e0, e1 = error_at(t + u * hs, om, ea, ep, ne)
-        val = zt + e0
-        g = vt + e1
-        kd, kb, e2 = coefs_at(t + u * hs, om, ka, kp, psi, ea, ep, ne)
-        kr = kd if r == 1 else (kb if r == -1 else 0.0)
-        gz = zt - 0.5 if r == 1 else (zt + 0.5 if r == -1 else 0.0)
-        acc = load - c * vt - kr * gz  # x̄'' = z'' + ē''
-        if acc == 0.0:
-            break
-        du = g / (hs * acc)
-        # stay inside this sub-step (the Hermite guess is O(h^4) good: a turning point next door is rare and
-        # then the value at the sub-step end, a grid-adjacent point, is kept)
-        new = min(max(u - du, 0.0), 1.0)
-        if abs(new - u) < 1e-12:
-            break
-        u = new
-    return val
-
-
-@njit(**HOT)
-def record(z, v, nper, A, B, E, par, ipar, ka, kp, ea, ep, hist, hz, hv, hc, px, pv, stats, dur, J):
-    """Steady record of nper mesh periods from forcing phase 0.
-
-    Fills px, pv (nper + 1 Poincaré samples, the last at the end), the time history hz, hv, hc (contact) on the
-    coarse grid when hist, dur (time per regime) and stats = [max x̄, min x̄, rms x̄]. Returns (z, v).
-    """
-    n = ipar[0]
-    nf = n * ipar[1]
-    h = par[3]
-    smooth = par[4] > 0.0
-    r = regime_of(z)
-    kf = 0
-    x, xd = z + E[0, 0], v + E[0, 1]
-    xmax, xmin, sumsq = x, x, 0.0
-    for per in range(nper):
-        px[per], pv[per] = x, xd
-        for s in range(n):
-            if hist:
-                idx = per * n + s
-                hz[idx], hv[idx], hc[idx] = z, v, r
-            sumsq += x * x
-            if smooth:
-                z1, v1 = step_smooth(z, v, kf, False, J, dur, par, ipar, ka, kp, ea, ep)
-                r1, nc = regime_of(z1), 1
-            else:
-                z1, v1, r1, nc = step_exact(z, v, r, kf, A, B, False, J, dur, par, ipar, ka, kp, ea, ep)
-            k1 = kf + 1 if kf + 1 < nf else 0
-            x1, xd1 = z1 + E[k1, 0], v1 + E[k1, 1]
-            if xd * xd1 < 0.0:
-                if nc == 0:
-                    val = _extremum(z, v, r, kf, x, xd, x1, xd1, A, B, par, ipar, ka, kp, ea, ep)
-                else:  # Hermite cubic through (x, x̄') at both ends (a crossing inside: no sub-step Newton)
-                    m0, m1 = h * xd, h * xd1
-                    qa, qb = 6 * x + 3 * m0 - 6 * x1 + 3 * m1, -6 * x - 4 * m0 + 6 * x1 - 2 * m1
-                    val = x1
-                    disc = qb * qb - 4 * qa * m0
-                    if qa != 0.0 and disc >= 0.0:
-                        for th in ((-qb - math.sqrt(disc)) / (2 * qa), (-qb + math.sqrt(disc)) / (2 * qa)):
-                            if 0.0 < th < 1.0:
-                                t2 = th * th
-                                val = ((2 * t2 * th - 3 * t2 + 1) * x + (t2 * th - 2 * t2 + th) * m0
-                                       + (-2 * t2 * th + 3 * t2) * x1 + (t2 * th - t2) * m1)
-                xmax = max(xmax, val)
-                xmin = min(xmin, val)
-            xmax = max(xmax, x1)
-            xmin = min(xmin, x1)
-            z, v, r, kf, x, xd = z1, v1, r1, k1, x1, xd1
-    px[nper], pv[nper] = x, xd
-    stats[0], stats[1], stats[2] = xmax, xmin, math.sqrt(sumsq / (nper * n))
-    return z, v
-
-
 @njit(**JIT)
-def solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, base, cap, tol, period_tol, max_mult, newton, newton_start,
+def solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, long, base, cap, tol, period_tol, max_mult, newton, newton_start,
                 nonper, out_px, out_pv, stats, dur):
     """Transient then steady record at one speed (used by sweeps; simulate calls the parts itself).
 
@@ -274,24 +169,35 @@ def solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, base, cap, tol, period_
     """
     ne = ipar[1]
     om = par[2]
-    if shared:  # speed-independent tables of a many-harmonic model, scaled (see integrator.base_for)
-        A, B, E = prepare_from(par, ipar, base[0], base[1], base[2], base[3], base[4], om * om, om)
-    else:
-        A, B, E = prepare(par, ipar, ka, kp, ea, ep)
-    px = np.empty(cap)
-    pv = np.empty(cap)
-    z, v, nt, p, status = transient(z, v, A, B, E, par, ipar, ka, kp, ea, ep, cap, tol, max_mult, newton,
-                                    newton_start, px, pv)
-    if p > 0:
-        nrec = p
-    else:
-        nrec = ((nonper + ne - 1) // ne) * ne
     hz = np.empty(1)
     hv = np.empty(1)
     hc = np.empty(1, dtype=np.int8)
-    rpx = np.empty(nrec + 1)
-    rpv = np.empty(nrec + 1)
-    z, v = record(z, v, nrec, A, B, E, par, ipar, ka, kp, ea, ep, False, hz, hv, hc, rpx, rpv, stats, dur, np.zeros(4))
+    if long:  # a long forcing period: coarse tables, transient of about one period
+        A, B, E, W = prepare_long(par, ipar, base[0], base[1], base[2], base[3], base[4], om * om, om)
+        lz = (W, base[2], base[0], base[1], base[5])
+        nrec = ne
+        rpx = np.empty(nrec + 1)
+        rpv = np.empty(nrec + 1)
+        z, v, nt, p, status = hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton,
+                                            newton_start, False, hz, hv, hc, rpx, rpv, stats, dur)
+    else:
+        if shared:  # speed-independent tables of a many-harmonic model, scaled (see integrator.base_for)
+            A, B, E = prepare_from(par, ipar, base[0], base[1], base[2], base[3], base[4], om * om, om)
+        else:
+            A, B, E = prepare(par, ipar, ka, kp, ea, ep)
+        lz = no_lazy()
+        px = np.empty(cap)
+        pv = np.empty(cap)
+        z, v, nt, p, status = transient(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, max_mult, newton,
+                                        newton_start, px, pv)
+        if p > 0:
+            nrec = p
+        else:
+            nrec = ((nonper + ne - 1) // ne) * ne
+        rpx = np.empty(nrec + 1)
+        rpv = np.empty(nrec + 1)
+        z, v = record(z, v, nrec, A, B, E, par, ipar, ka, kp, ea, ep, lz, False, hz, hv, hc, rpx, rpv, stats, dur,
+                      False, np.zeros(4))
     if p > 0:
         sx = max(np.max(np.abs(rpx)), 1e-12)
         sv = max(np.max(np.abs(rpv)), 1e-3 * sx * om)
@@ -305,17 +211,15 @@ def solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, base, cap, tol, period_
 
 
 DIVERGED = 4  # sweep status code of a speed whose response grew without bound
-# |x̄| beyond a million backlashes has no physical meaning (hundreds of metres for the paper's pairs): the response
-# is unbounded (a parametric instability with double-sided impacts, for instance), not a large vibration
-DIVERGENCE_BOUND = 1.0e6
 
 
 @njit(**JIT)
-def sweep_kernel(speeds, n, caps, z, v, base_par, ne, m, ka, kp, ea, ep, shared, base, tol, period_tol, max_mult, newton,
+def sweep_kernel(speeds, n, caps, z, v, base_par, ne, m, ka, kp, ea, ep, shared, long, base, tol, period_tol, max_mult, newton,
                  newton_start, nonper, o_max, o_min, o_rms, o_period, o_trans, o_status, o_cf, o_px, o_pv, o_final):
     """Continuation over `speeds` in the given order: each speed starts from the previous final state. All speeds
     of one call have n coarse steps a mesh period; with `shared` they use the speed-independent `base` tables
-    (many-harmonic models), otherwise each speed builds its own."""
+    (many-harmonic models), otherwise each speed builds its own; with `long` (a long forcing period,
+    integrator.long_forcing) the tables and the transient of solver.hunting."""
     for i in range(speeds.size):
         om = speeds[i]
         par = base_par.copy()
@@ -324,7 +228,7 @@ def sweep_kernel(speeds, n, caps, z, v, base_par, ne, m, ka, kp, ea, ep, shared,
         ipar = np.array([n, ne, m], dtype=np.int64)
         stats = np.zeros(3)
         dur = np.zeros(3)
-        z, v, nt, p, status, nrec = solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, base, caps[i], tol, period_tol,
+        z, v, nt, p, status, nrec = solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, long, base, caps[i], tol, period_tol,
                                                 max_mult, newton, newton_start, nonper, o_px[i], o_pv[i], stats, dur)
         o_max[i], o_min[i], o_rms[i] = stats[0], stats[1], stats[2]
         o_period[i], o_trans[i], o_status[i] = p, nt, status

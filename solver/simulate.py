@@ -17,6 +17,7 @@ from .model import Model
 from .options import DEFAULT_OPTIONS, SolverOptions, transient_cap
 from .periodicity import minimal_period
 from .results import Response
+from .hunting import hunting_solve
 from .runner import DIVERGENCE_BOUND, record, transient
 from .spectrum import amplitude_spectrum
 from .validation import InputError, in_range, real
@@ -85,20 +86,31 @@ def simulate(model: Model, speed: float, *, initial_state=None, options: SolverO
     speed = check_speed(speed)
     options = options or DEFAULT_OPTIONS
     z, v = initial(model, initial_state)
-    par, ipar, ka, kp, ea, ep, A, B, E = tables(model, speed, options)
+    par, ipar, ka, kp, ea, ep, A, B, E, lz = tables(model, speed, options)
     n, ne = int(ipar[0]), int(ipar[1])
     cap = transient_cap(model, speed, options)
-    px, pv = np.empty(cap), np.empty(cap)
-    z, v, nt, p, code = transient(z, v, A, B, E, par, ipar, ka, kp, ea, ep, cap, options.tol, options.max_period,
-                                  options.newton, options.newton_start, px, pv)
-    p, code = int(p), int(code)
-    want = options.record_periods or max(MIN_RECORD_PERIODS, options.nonperiodic_samples)
-    unit = p if p else ne  # a whole number of periods (periodic) or of forcing periods
-    nrec = int(math.ceil(want / unit) * unit)
-    hz, hv, hc = np.empty(nrec * n), np.empty(nrec * n), np.empty(nrec * n, dtype=np.int8)
-    rpx, rpv = np.empty(nrec + 1), np.empty(nrec + 1)
     stats, dur = np.zeros(3), np.zeros(3)
-    zf, vf = record(z, v, nrec, A, B, E, par, ipar, ka, kp, ea, ep, True, hz, hv, hc, rpx, rpv, stats, dur, np.zeros(4))
+    if lz[0].shape[1] > 1:  # a long forcing period (solver.hunting): transient and record in one kernel
+        nrec = ne
+        px = np.empty(0)
+        hz, hv, hc = np.empty(nrec * n), np.empty(nrec * n), np.empty(nrec * n, dtype=np.int8)
+        rpx, rpv = np.empty(nrec + 1), np.empty(nrec + 1)
+        zf, vf, nt, p, code = hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, options.tol,
+                                            options.newton, options.newton_start, True, hz, hv, hc, rpx, rpv, stats,
+                                            dur)
+        p, code = int(p), int(code)
+    else:
+        px, pv = np.empty(cap), np.empty(cap)
+        z, v, nt, p, code = transient(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, options.tol,
+                                      options.max_period, options.newton, options.newton_start, px, pv)
+        p, code = int(p), int(code)
+        want = options.record_periods or max(MIN_RECORD_PERIODS, options.nonperiodic_samples)
+        unit = p if p else ne  # a whole number of periods (periodic) or of forcing periods
+        nrec = int(math.ceil(want / unit) * unit)
+        hz, hv, hc = np.empty(nrec * n), np.empty(nrec * n), np.empty(nrec * n, dtype=np.int8)
+        rpx, rpv = np.empty(nrec + 1), np.empty(nrec + 1)
+        zf, vf = record(z, v, nrec, A, B, E, par, ipar, ka, kp, ea, ep, lz, True, hz, hv, hc, rpx, rpv, stats, dur,
+                        False, np.zeros(4))
     diverged = not (abs(zf) < DIVERGENCE_BOUND and abs(vf) < DIVERGENCE_BOUND
                     and np.all(np.abs(stats) < DIVERGENCE_BOUND))  # NaN fails the comparisons too
     if diverged:

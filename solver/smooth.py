@@ -24,23 +24,25 @@ def _smooth_rhs(z, v, kd, kb, e2, c, load, alpha):
 
 
 @njit(**HOT)
-def step_smooth(z, v, kf, jac, J, dur, par, ipar, ka, kp, ea, ep):
-    """One coarse step (m RK4 sub-steps) of the tanh-smoothed equation; J updated by the variational RK4."""
+def step_smooth(z, v, kf, jac, J, dur, par, ipar, ka, kp, ea, ep, lz):
+    """One coarse step (m RK4 sub-steps) of the tanh-smoothed equation; J updated by the variational RK4 (the
+    error from the node table lz[4] when it has one)."""
     c, load, om, h, alpha, psi = par[0], par[1], par[2], par[3], par[4], par[5]
     ne, m = ipar[1], ipar[2]
     hs = h / m
     t0 = kf * h
+    et = lz[4]
     dur[regime_of(z) + 1] += h
     for i in range(m):
         t = t0 + i * hs
-        kd, kb, e2 = coefs_at(t, om, ka, kp, psi, ea, ep, ne)
+        kd, kb, e2 = coefs_at(t, om, ka, kp, psi, ea, ep, ne, et)
         a1, dz1 = _smooth_rhs(z, v, kd, kb, e2, c, load, alpha)
-        kd, kb, e2 = coefs_at(t + 0.5 * hs, om, ka, kp, psi, ea, ep, ne)
+        kd, kb, e2 = coefs_at(t + 0.5 * hs, om, ka, kp, psi, ea, ep, ne, et)
         z2, v2 = z + 0.5 * hs * v, v + 0.5 * hs * a1
         a2, dz2 = _smooth_rhs(z2, v2, kd, kb, e2, c, load, alpha)
         z3, v3 = z + 0.5 * hs * v2, v + 0.5 * hs * a2
         a3, dz3 = _smooth_rhs(z3, v3, kd, kb, e2, c, load, alpha)
-        kd, kb, e2 = coefs_at(t + hs, om, ka, kp, psi, ea, ep, ne)
+        kd, kb, e2 = coefs_at(t + hs, om, ka, kp, psi, ea, ep, ne, et)
         z4, v4 = z + hs * v3, v + hs * a3
         a4, dz4 = _smooth_rhs(z4, v4, kd, kb, e2, c, load, alpha)
         if jac:

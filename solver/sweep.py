@@ -57,7 +57,7 @@ def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOp
     Returns:
         SweepResult in run order.
     """
-    from .integrator import base_for, shared_tables
+    from .integrator import base_for, long_forcing, shared_tables
     from .runner import DIVERGED, sweep_kernel
 
     if not isinstance(model, Model):
@@ -74,12 +74,15 @@ def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOp
     caps = np.array([transient_cap(model, s, options) for s in sp], dtype=np.int64)
     par, ipar, ka, kp, ea, ep = pack(model, float(sp[0]), int(nsteps[0]), options)
     width = max(options.max_period * ne, int(np.ceil(options.nonperiodic_samples / ne) * ne))
+    long = long_forcing((par, ipar, ka, kp, ea, ep), options)
+    if long:
+        width = ne  # one forcing period is the record (solver.hunting)
     o = dict(max=np.empty(n), min=np.empty(n), rms=np.empty(n), period=np.zeros(n, np.int64),
              trans=np.zeros(n, np.int64), status=np.zeros(n, np.int64), cf=np.empty((n, 3)),
              px=np.full((n, width), np.nan), pv=np.full((n, width), np.nan), final=np.empty((n, 2)))
     z, v = initial(model, initial_state)
     step = n if (progress is None and should_stop is None) else max(1, int(chunk))
-    empty = (np.ones(1),) * 5  # placeholder tables when each speed builds its own
+    empty = (np.ones(1),) * 5 + (np.zeros((1, 5)),)  # placeholder tables when each speed builds its own
     for i0 in range(0, n, step):
         if should_stop is not None and should_stop():
             raise Cancelled(f"sweep cancelled after {i0} of {n} speeds")
@@ -94,7 +97,7 @@ def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOp
             shared = shared_tables(packed)
             base = base_for(model, int(nsteps[a]), packed) if shared else empty
             z, v = sweep_kernel(sp[sl], int(nsteps[a]), caps[sl], z, v, par, ne, options.substeps, ka, kp, ea, ep,
-                                shared, base, options.tol, PERIOD_TOL, options.max_period, options.newton,
+                                shared, long, base, options.tol, PERIOD_TOL, options.max_period, options.newton,
                                 options.newton_start, options.nonperiodic_samples, o["max"][sl], o["min"][sl],
                                 o["rms"][sl], o["period"][sl], o["trans"][sl], o["status"][sl], o["cf"][sl],
                                 o["px"][sl], o["pv"][sl], o["final"][sl])

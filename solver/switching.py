@@ -6,7 +6,7 @@ import math
 from numba import njit
 
 from .jit import HOT
-from .rk4 import affine_onfly
+from .rk4 import affine_onfly, sub_offset
 
 
 @njit(**HOT)
@@ -76,7 +76,7 @@ def _hermite_root(p0, m0, p1, m1, zb, hi):
 
 
 @njit(**HOT)
-def step_exact(z, v, r, kf, A, B, jac, J, dur, par, ipar, ka, kp, ea, ep):
+def step_exact(z, v, r, kf, A, B, jac, J, dur, par, ipar, ka, kp, ea, ep, lz):
     """One coarse step from grid index kf (mod N·N_e) in regime r, locating every crossing of z = ±1/2.
 
     Updates J (2x2 tangent, row-major 4-array) in place when jac, adds the time spent in each regime to dur[3].
@@ -107,31 +107,31 @@ def step_exact(z, v, r, kf, A, B, jac, J, dur, par, ipar, ka, kp, ea, ep):
             _tangent(a0, a1, a2, a3, J)
         dur[rr] += par[3]
         return z1, v1, r, 0
-    return _step_crossing(z, v, r, kf, A, B, jac, J, dur, par, ipar, ka, kp, ea, ep)
+    return _step_crossing(z, v, r, kf, A, B, jac, J, dur, par, ipar, ka, kp, ea, ep, lz)
 
 
 @njit(**HOT)
-def _step_crossing(z, v, r, kf, A, B, jac, J, dur, par, ipar, ka, kp, ea, ep):
+def _step_crossing(z, v, r, kf, A, B, jac, J, dur, par, ipar, ka, kp, ea, ep, lz):
     """step_exact's slow path: a possible crossing or graze inside the coarse step. Its m RK4 sub-steps are taken
     one by one from the sub-step tables; only a sub-step holding a crossing is split (and evaluated directly)."""
     h = par[3]
-    n, ne, m = ipar[0], ipar[1], ipar[2]
-    nf = n * ne
+    n, m = ipar[0], ipar[2]
     hs = h / m
     ncross = 0
     for i in range(m):
         qa = n + (kf % n) * m + i
-        qb = nf + kf * m + i
         rr = r + 1
-        a = (A[rr, qa, 0], A[rr, qa, 1], A[rr, qa, 2], A[rr, qa, 3], B[rr, qb, 0], B[rr, qb, 1])
-        z, v, r, nc = _substep(z, v, r, kf * h + i * hs, hs, a, jac, J, dur, par, ipar, ka, kp, ea, ep)
+        bz, bv = sub_offset(rr, kf, i, B, lz, par, ipar)
+        a = (A[rr, qa, 0], A[rr, qa, 1], A[rr, qa, 2], A[rr, qa, 3], bz, bv)
+        z, v, r, nc = _substep(z, v, r, kf * h + i * hs, hs, a, jac, J, dur, par, ipar, ka, kp, ea, ep, lz[4])
         ncross += nc
     return z, v, r, ncross
 
 
 @njit(**HOT)
-def _substep(z, v, r, t, length, a, jac, J, dur, par, ipar, ka, kp, ea, ep):
-    """One RK4 sub-step of `length` from local time t with its tabulated map `a`, split at every crossing."""
+def _substep(z, v, r, t, length, a, jac, J, dur, par, ipar, ka, kp, ea, ep, et):
+    """One RK4 sub-step of `length` from local time t with its tabulated map `a`, split at every crossing (off-grid
+    coefficients: solver.rk4.affine_onfly)."""
     h = length
     ne = ipar[1]
     rr = r + 1
@@ -166,7 +166,7 @@ def _substep(z, v, r, t, length, a, jac, J, dur, par, ipar, ka, kp, ea, ep):
         th = _hermite_root(z, length * v, z1, length * v1, zb, cross_hi)
         lo, hi = 0.0, cross_hi
         for _ in range(12):
-            sub = affine_onfly(t, th * length, r, 1, par, ka, kp, ea, ep, ne)
+            sub = affine_onfly(t, th * length, r, 1, par, ka, kp, ea, ep, ne, et)
             zt = sub[0] * z + sub[1] * v + sub[4]
             vt = sub[2] * z + sub[3] * v + sub[5]
             g = zt - zb
@@ -196,4 +196,4 @@ def _substep(z, v, r, t, length, a, jac, J, dur, par, ipar, ka, kp, ea, ep):
         ncross += 1
         if length <= 1e-15 * h:
             return z, v, r, ncross
-        a = affine_onfly(t, length, r, 1, par, ka, kp, ea, ep, ne)
+        a = affine_onfly(t, length, r, 1, par, ka, kp, ea, ep, ne, et)

@@ -109,7 +109,7 @@ def test_fft_base_tables_match_recurrences():
     model = Model(damping_ratio=0.02, load=0.2, stiffness=((0.1, 0.3), (0.05, 1.0)), error=err,
                   error_period_mesh_cycles=5, backside_phase=0.7)
     packed = pack(model, 1.1, 40, SolverOptions())
-    kd, kb, g2, g0, g1 = base_for(model, 40, packed)
+    kd, kb, g2, g0, g1, _ = base_for(model, 40, packed)
     rec = base_tables(*packed)  # at Ω = 1.1: ē'' = Ω² g2, ē' = Ω g1
     for a, b in zip((kd, kb, 1.1 ** 2 * g2, g0, 1.1 * g1), rec):
         assert a.shape == b.shape

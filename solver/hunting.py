@@ -1,0 +1,164 @@
+"""Errors with a long forcing period (the full hunting-cycle spectrum, N_e = lcm(Z1, Z2) mesh cycles): per-speed
+tables that cost O(N·N_e) multiply-adds, and a transient that converges in about one forcing period.
+
+Tables (prepare_long). Within a regime one coarse step is s ↦ A s + b with A periodic in the mesh period and b
+linear in the forcing samples f = F ± κ/2 − ē'' at the 2m + 1 half-sub-step points of the step:
+b = b_κ[k mod N] − Σ_j C_j[k mod N]·ē''_j. A, C and b_κ are computed for one mesh period; the N·N_e coarse
+offsets are then 2m + 1 multiply-adds per regime and component. The sub-step offsets that only the crossing and
+turning-point code needs are not stored: rk4.sub_offset computes them on demand from the weights W.
+
+Transient (hunting_solve). With the damping of gears (ζ ~ 0.01) a forcing period of N_e ~ 10³ mesh periods damps
+a disturbance by e^(−2πζN_e/Ω) ~ 1e-30: one period from any start is the transient, and the next one is already
+the steady orbit. So every forcing period is integrated as a steady record, with its tangent J: if the period
+map's residual g = P(s) − s is below tol, and so is the affine estimate of the start's distance from the fixed
+point, (I − J)⁻¹g, the record is the steady response. Where damping is weak (a multiplier near the unit circle)
+Newton's iteration s ← s + (I − J)⁻¹g is run on the side, accepted only if a record closes within tol and is
+stable; the plain trajectory goes on otherwise, so a response that never settles is recorded exactly as the
+plain transient would have (after `cap` mesh periods). Assumption: a periodic response has the forcing period
+N_e; multiples of it (a subharmonic of the hunting cycle) are reported as not periodic.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .jit import JIT
+from .rk4 import _weights, rk4_affine
+from .steady import DIVERGENCE_BOUND, record
+
+# Forcing periods of at least this many mesh periods get the tables and the transient of this module (with many
+# harmonics: integrator.shared_tables). Shorter ones keep the per-period Poincaré test of runner.transient, whose
+# record is at least options.nonperiodic_samples (64) mesh periods long.
+LONG_PERIOD = 64
+NEWTON_PERIODS = 4  # forcing periods one Newton attempt may integrate (one per iteration)
+
+
+@njit(**JIT)
+def prepare_long(par, ipar, kd, kb, g2, g0, g1, s2, s1):
+    """Tables of a long forcing period from speed-independent ones (ē'' = s2·g2, ē = g0, ē' = s1·g1; see
+    integrator.base_for): A (3, N(m+1), 4) as prepare_from, B (3, N·N_e, 2) coarse offsets only, E (N·N_e, 2)
+    = (ē, ē') on the coarse grid, W (3, N·m, 6) the sub-step offset weights (rk4._weights)."""
+    c, load, h, psi = par[0], par[1], par[3], par[5]
+    n, ne, m = ipar[0], ipar[1], ipar[2]
+    nf = n * ne
+    hs = h / m
+    E = np.empty((nf, 2))
+    E[:, 0] = g0
+    E[:, 1] = s1 * g1
+    if par[4] > 0.0:  # tanh smoothing integrates the nonlinear equation directly: no regime maps needed
+        return np.zeros((3, 1, 4)), np.zeros((3, 1, 2)), E, np.zeros((3, 1, 6))
+    A = np.empty((3, n * (m + 1), 4))
+    W = np.empty((3, n * m, 6))
+    C = np.zeros((3, n, 2 * m + 1, 2))
+    bk = np.zeros((3, n, 2))
+    af = rk4_affine(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, hs, c)
+    wf = _weights(0.0, 0.0, 0.0, hs, c)
+    for kk in range(n):
+        for i in range(m):
+            jk = 2 * (kk * m + i)
+            ad = rk4_affine(kd[jk], kd[jk + 1], kd[jk + 2], 0.0, 0.0, 0.0, hs, c)
+            wd = _weights(kd[jk], kd[jk + 1], kd[jk + 2], hs, c)
+            if psi == 0.0:
+                ab, wb = ad, wd
+            else:
+                ab = rk4_affine(kb[jk], kb[jk + 1], kb[jk + 2], 0.0, 0.0, 0.0, hs, c)
+                wb = _weights(kb[jk], kb[jk + 1], kb[jk + 2], hs, c)
+            q = n + kk * m + i
+            for r in range(3):
+                a, w = (ab, wb) if r == 0 else ((af, wf) if r == 1 else (ad, wd))
+                A[r, q, 0], A[r, q, 1], A[r, q, 2], A[r, q, 3] = a[0], a[1], a[2], a[3]
+                for col in range(6):
+                    W[r, kk * m + i, col] = w[col]
+        for r in range(3):
+            # C_j = Σ over the sub-steps touching sample j of (product of the later sub-step matrices)·W column
+            p0, p1, p2, p3 = 1.0, 0.0, 0.0, 1.0
+            for i in range(m - 1, -1, -1):
+                q = n + kk * m + i
+                for col in range(3):
+                    wz, wv = W[r, kk * m + i, 2 * col], W[r, kk * m + i, 2 * col + 1]
+                    C[r, kk, 2 * i + col, 0] += p0 * wz + p1 * wv
+                    C[r, kk, 2 * i + col, 1] += p2 * wz + p3 * wv
+                a0, a1, a2, a3 = A[r, q, 0], A[r, q, 1], A[r, q, 2], A[r, q, 3]
+                p0, p1, p2, p3 = p0 * a0 + p1 * a2, p0 * a1 + p1 * a3, p2 * a0 + p3 * a2, p2 * a1 + p3 * a3
+            A[r, kk, 0], A[r, kk, 1], A[r, kk, 2], A[r, kk, 3] = p0, p1, p2, p3
+            for j in range(2 * m + 1):
+                f = load if r == 1 else (load + 0.5 * kd[2 * kk * m + j] if r == 2 else load - 0.5 * kb[2 * kk * m + j])
+                bk[r, kk, 0] += C[r, kk, j, 0] * f
+                bk[r, kk, 1] += C[r, kk, j, 1] * f
+    B = np.empty((3, nf, 2))
+    for k in range(nf):
+        kk = k % n
+        j0 = 2 * k * m
+        for r in range(3):
+            sz, sv = 0.0, 0.0
+            for j in range(2 * m + 1):
+                sz += C[r, kk, j, 0] * g2[j0 + j]
+                sv += C[r, kk, j, 1] * g2[j0 + j]
+            B[r, k, 0] = bk[r, kk, 0] - s2 * sz
+            B[r, k, 1] = bk[r, kk, 1] - s2 * sv
+    return A, B, E, W
+
+
+@njit(**JIT)
+def _closure(z0, v0, z1, v1, J, sx, sv):
+    """(scaled residual |P(s) − s|, scaled affine distance |(I − J)⁻¹(P(s) − s)|, spectral radius of J, and the
+    Newton step (dz, dv) = (I − J)⁻¹(P(s) − s))."""
+    gz, gv = z1 - z0, v1 - v0
+    a, b, c, d = 1.0 - J[0], -J[1], -J[2], 1.0 - J[3]
+    det = a * d - b * c
+    res = max(abs(gz) / sx, abs(gv) / sv)
+    if det == 0.0 or not math.isfinite(det):
+        return res, np.inf, np.inf, 0.0, 0.0
+    dz = (d * gz - b * gv) / det
+    dv = (-c * gz + a * gv) / det
+    tr, dt = J[0] + J[3], J[0] * J[3] - J[1] * J[2]
+    disc = tr * tr - 4.0 * dt
+    rho = 0.5 * (abs(tr) + math.sqrt(disc)) if disc >= 0.0 else math.sqrt(abs(dt))
+    return res, max(abs(dz) / sx, abs(dv) / sv), rho, dz, dv
+
+
+@njit(**JIT)
+def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton, newton_start, hist, hz, hv, hc,
+                  px, pv, stats, dur):
+    """Transient and steady record of a long forcing period (module docstring).
+
+    Fills the record (px, pv: N_e + 1 Poincaré samples; hz, hv, hc when hist; stats; dur) and returns
+    (z, v, transient mesh periods before the record, period (N_e or 0), status code as runner.transient)."""
+    ne = ipar[1]
+    om = par[2]
+    J = np.empty(4)
+    fails = 0
+    next_newton = 0
+    start = 0
+    while True:
+        J[0], J[1], J[2], J[3] = 1.0, 0.0, 0.0, 1.0
+        dur[:] = 0.0
+        z1, v1 = record(z, v, ne, A, B, E, par, ipar, ka, kp, ea, ep, lz, hist, hz, hv, hc, px, pv, stats, dur,
+                        True, J)
+        if start >= cap or not (abs(z1) < DIVERGENCE_BOUND and abs(v1) < DIVERGENCE_BOUND):
+            return z1, v1, start, 0, 3
+        sx = max(np.max(np.abs(px)), 1e-12)
+        sv = max(np.max(np.abs(pv)), 1e-3 * sx * om)
+        res, dist, rho, dz, dv = _closure(z, v, z1, v1, J, sx, sv)
+        if res < tol and dist < tol:
+            return z1, v1, start, ne, 1
+        # Newton on the side, where the plain trajectory would not close within tol over the next period
+        if newton and dist < newton_start and rho * dist >= tol and start >= next_newton:
+            zn, vn, prev = z + dz, v + dv, dist
+            for _ in range(NEWTON_PERIODS):
+                J[0], J[1], J[2], J[3] = 1.0, 0.0, 0.0, 1.0
+                dur[:] = 0.0
+                z2, v2 = record(zn, vn, ne, A, B, E, par, ipar, ka, kp, ea, ep, lz, hist, hz, hv, hc, px, pv, stats,
+                                dur, True, J)
+                res2, dist2, rho2, dz2, dv2 = _closure(zn, vn, z2, v2, J, sx, sv)
+                if res2 < tol and dist2 < tol and rho2 < 1.0:
+                    return z2, v2, start + ne, ne, 2
+                if not dist2 < 0.25 * prev:
+                    break  # not converging (quadratically): the plain transient goes on
+                zn, vn, prev = zn + dz2, vn + dv2, dist2
+            fails += 1
+            next_newton = start + ne * (1 + fails)  # back off: let the plain transient approach further
+        z, v = z1, v1
+        start += ne

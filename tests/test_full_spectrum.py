@@ -1,0 +1,140 @@
+"""The long-forcing-period path (solver/hunting.py) against the general one it replaces for the full error spectrum.
+
+The reference file holds the general path's (SolverOptions(long_period="poincare"), the solver before the change)
+200-speed forward sweep of cnh-28-43 with the full spectrum of errors seed 0; the small models below compare both
+paths in the same run.
+"""
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from solver.model import Model
+from solver.options import SolverOptions, pack
+from solver.simulate import simulate
+from solver.sweep import sweep
+from solver.validation import InputError
+
+REFERENCE = Path(__file__).parent / "data" / "full_spectrum_cnh-28-43_seed0.json"
+POINCARE = SolverOptions(long_period="poincare")
+
+
+def _many_harmonic_model(ne=64, count=80, seed=5, zeta=0.02):
+    """An error with a forcing period of ne mesh cycles and `count` harmonics (the fast path's domain)."""
+    rng = np.random.default_rng(seed)
+    amp = 0.006 * rng.random(count) / (1.0 + np.arange(count) / ne)
+    err = tuple((float(a), float(g)) for a, g in zip(amp, 2 * np.pi * rng.random(count)))
+    return Model(damping_ratio=zeta, load=0.12, stiffness=((0.12, 0.4), (0.04, 1.3)), error=err,
+                 error_period_mesh_cycles=ne, backside_phase=0.9)
+
+
+def _full_spectrum_model():
+    from solver.case_io import load_case
+    from solver.manufacturing.generate import generate_errors
+
+    case = load_case("cnh-28-43")
+    es = generate_errors(case.pair, case.tolerance, 0)
+    full, n_e = es.model_error(full_spectrum=True)
+    return case.replace(errors_enabled=False).to_model().replace(error=full, error_period_mesh_cycles=n_e)
+
+
+def test_error_interpolation_matches_the_harmonic_sums():
+    """ē, ē', ē'' off the grid from the node table agree with the sums over every harmonic to ~1e-9."""
+    from solver.coefficients import error_interp
+    from solver.integrator import base_for
+
+    model = _many_harmonic_model()
+    speed, n = 1.3, 40
+    packed = pack(model, speed, n, SolverOptions())
+    et = base_for(model, n, packed)[5]
+    period = 2 * np.pi * model.error_period_mesh_cycles / speed
+    t = np.random.default_rng(1).random(300) * period
+    got = np.array([error_interp(float(x), speed, model.error_period_mesh_cycles, et) for x in t])
+    for k in range(3):
+        want = model.error_value(t, speed, derivative=k)
+        assert np.max(np.abs(got[:, k] - want)) < 1e-8 * np.abs(want).max()
+
+
+def test_coarse_tables_equal_the_full_ones():
+    """prepare_long's coarse maps and offsets are prepare_from's; its on-demand sub-step offsets are the same bits."""
+    from solver.hunting import prepare_long
+    from solver.integrator import base_for
+    from solver.rk4 import prepare_from, sub_offset
+
+    model = _many_harmonic_model()
+    speed, n = 0.9, 40
+    packed = pack(model, speed, n, SolverOptions())
+    par, ipar = packed[0], packed[1]
+    kd, kb, g2, g0, g1, et = base_for(model, n, packed)
+    A0, B0, E0 = prepare_from(par, ipar, kd, kb, g2, g0, g1, speed ** 2, speed)
+    A1, B1, E1, W = prepare_long(par, ipar, kd, kb, g2, g0, g1, speed ** 2, speed)
+    nf = n * model.error_period_mesh_cycles
+    assert np.array_equal(A0[:, n:], A1[:, n:]) and np.array_equal(E0, E1)
+    assert np.allclose(A0[:, :n], A1[:, :n], rtol=0, atol=1e-13)
+    assert B1.shape == (3, nf, 2)
+    assert np.max(np.abs(B0[:, :nf] - B1)) < 1e-13 * np.abs(B0[:, :nf]).max()
+    lz = (W, g2, kd, kb, et)
+    for rr in range(3):
+        for kf in (0, 1, n + 3, nf - 1):
+            for i in range(int(ipar[2])):
+                assert sub_offset(rr, kf, i, B1, lz, par, ipar) == sub_offset(rr, kf, i, B0, lz, par, ipar)
+
+
+def test_fast_path_matches_the_general_one_on_a_small_model():
+    """Same sweep by both paths: maxima within 1e-8, both periodic with the forcing period; fewer transient
+    periods on the fast path."""
+    model = _many_harmonic_model()
+    speeds = np.linspace(0.6, 1.8, 7)
+    fast = sweep(model, speeds, "forward")
+    ref = sweep(model, speeds, "forward", options=POINCARE)
+    assert list(fast.status) == list(ref.status) == ["periodic"] * speeds.size
+    assert np.array_equal(fast.period, ref.period)
+    assert np.max(np.abs(fast.max - ref.max) / np.abs(ref.max)) < 1e-8
+    assert np.all(fast.transient_periods <= ref.transient_periods)
+    a, b = simulate(model, 1.1), simulate(model, 1.1, options=POINCARE)
+    assert a.status == b.status == "periodic" and a.period == b.period == 64
+    assert abs(a.max - b.max) < 1e-8 * abs(b.max) and abs(a.poincare_x[0] - b.poincare_x[0]) < 1e-8
+    assert a.record_periods == 64 and a.x.size == 64 * a.steps_per_period
+
+
+def test_full_spectrum_sweep_matches_the_reference():
+    """cnh-28-43, errors seed 0, all 4096 lines: the 200-speed forward sweep against the general path's result
+    (median relative difference of max x̄ ≤ 1e-6, every periodic speed ≤ 1e-4; the first Poincaré point too)."""
+    ref = json.loads(REFERENCE.read_text())
+    w = sweep(_full_spectrum_model(), np.array(ref["speed"]), "forward")
+    rmax = np.array(ref["max"])
+    rel = np.abs(w.max - rmax) / np.abs(rmax)
+    assert np.median(rel) <= 1e-6
+    periodic = (np.array(ref["status"]) == "periodic") & (w.status == "periodic")
+    assert periodic.sum() >= 0.9 * rmax.size
+    assert np.all(rel[periodic] <= 1e-4)
+    x0 = np.array(ref["poincare_x0"])
+    assert np.all(np.abs(w.poincare[periodic, 0] - x0[periodic]) <= 1e-4 * np.abs(x0[periodic]))
+
+
+def test_full_spectrum_simulation_from_rest_matches_the_reference():
+    ref = json.loads(REFERENCE.read_text())["simulate"]
+    model = _full_spectrum_model()
+    for speed, want in ref.items():
+        r = simulate(model, float(speed))
+        assert r.status == want["status"] and r.period == want["period"]
+        assert math.isclose(r.max, want["max"], rel_tol=1e-6) and math.isclose(r.min, want["min"], rel_tol=1e-6)
+        assert math.isclose(r.poincare_x[0], want["px0"], rel_tol=1e-6)
+
+
+def test_weak_damping_uses_newton_and_still_agrees():
+    """ζ small: one forcing period does not damp the transient; Newton's step on the period map closes the orbit
+    (status periodic, a stable fixed point) at the general path's answer."""
+    model = _many_harmonic_model(zeta=0.0005)
+    a = simulate(model, 0.7)
+    b = simulate(model, 0.7, options=POINCARE)
+    assert a.status == "periodic" and b.status == "periodic"
+    assert abs(a.max - b.max) < 1e-6 * abs(b.max)
+    assert a.transient_periods < b.transient_periods
+
+
+def test_bad_long_period_option():
+    with pytest.raises(InputError, match="long_period"):
+        SolverOptions(long_period="fast")
