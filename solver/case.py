@@ -103,18 +103,23 @@ class Case:
         """k(θ), STE(θ) and the summary figures at this torque (geometry tabulation cached)."""
         return mesh_stiffness(self.pair, self.torque_Nm, self.stiffness_options)
 
-    def error_harmonics(self) -> tuple[tuple[tuple[float, float], ...], int]:
-        """((E_j/2b, γ_j), ...) and the error period in mesh cycles N_e, or ((), 1) without errors."""
+    def error_harmonics(self, *, full_spectrum: bool = False) -> tuple[tuple[tuple[float, float], ...], int]:
+        """((E_j/2b, γ_j), ...) and the error period in mesh cycles N_e, or ((), 1) without errors.
+
+        full_spectrum (generated errors only): every line of the hunting cycle, N_e = lcm(Z1, Z2)
+        (ErrorSet.model_error); otherwise the n_error_harmonics mesh harmonics, N_e = 1 (the paper's reduction)."""
         if not self.errors_enabled:
             return (), 1
         if self.error_source == "table":
             return self.error_table, 1
-        return _generated(self.pair, self.tolerance, self.seed, self.n_error_harmonics)
+        return _generated(self.pair, self.tolerance, self.seed, self.n_error_harmonics, full_spectrum)
 
-    def to_model(self) -> Model:
-        """The dimensionless model of the solver core (Eq. 1-8)."""
+    def to_model(self, *, full_spectrum: bool = False) -> Model:
+        """The dimensionless model of the solver core (Eq. 1-8); full_spectrum: see error_harmonics (the CLI passes
+        True for generated errors unless --mesh-harmonics-only; the solver runs it at the cost of a few harmonics,
+        solver/hunting.py)."""
         st = self.stiffness()
-        err, n_e = self.error_harmonics()
+        err, n_e = self.error_harmonics(full_spectrum=full_spectrum)
         two_b = self.pair.backlash_loa_m
         psi = st.backside_phase if self.backside_phase_rad is None else self.backside_phase_rad
         try:
@@ -252,14 +257,14 @@ def _table(d: dict, key: str, *, prefix: str = "") -> dict:
 
 
 @lru_cache(maxsize=32)
-def _generated(pair: GearPair, tolerance, seed: int, n_harmonics: int):
+def _generated(pair: GearPair, tolerance, seed: int, n_harmonics: int, full_spectrum: bool = False):
     try:
         from .manufacturing.generate import ErrorOptions, generate_errors
     except ImportError as err:  # the generator is another module of the project; say so clearly if it is missing
         raise InputError("errors.source", f"\"generated\" needs solver.manufacturing.generate, which is not available "
                          f"({err}); use \"table\"") from None
     es = generate_errors(pair, tolerance, seed, options=ErrorOptions(harmonics=n_harmonics))
-    return es.model_error()
+    return es.model_error(full_spectrum=full_spectrum)
 
 
 def physical_summary(case: Case) -> dict:

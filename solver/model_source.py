@@ -20,7 +20,7 @@ def read_toml(path: Path) -> dict:
 
 
 def load_model(spec: str, *, torque_Nm: float | None = None, damping_ratio: float | None = None,
-               errors: bool = True) -> Model:
+               errors: bool = True, full_spectrum: bool = False) -> Model:
     """The Model for `spec` (preset name or TOML path), with the command-line overrides applied.
 
     Args:
@@ -28,6 +28,8 @@ def load_model(spec: str, *, torque_Nm: float | None = None, damping_ratio: floa
         torque_Nm: pinion torque override (physical presets only: it changes the mesh stiffness too).
         damping_ratio: ζ override.
         errors: False drops the manufacturing-error harmonics.
+        full_spectrum: generated errors excite with their whole hunting-cycle spectrum (Case.to_model); no effect
+            on tabulated errors and dimensionless models.
     """
     from .case_io import file_exists, load_case  # physical presets (gear data): solver.gears builds them
 
@@ -56,4 +58,4 @@ def load_model(spec: str, *, torque_Nm: float | None = None, damping_ratio: floa
         changes["errors_enabled"] = False
     if changes:
         case = case.replace(**changes)
-    return case.to_model()
+    return case.to_model(full_spectrum=full_spectrum)

@@ -15,9 +15,14 @@ def test_same_numbers_as_the_batch_monte_carlo_and_progress():
     calls = []
     mine = run(BASE, make_errors, realizations=3, seed=5, speeds=SPEEDS, progress=lambda d, t: calls.append((d, t)),
                chunk=3)
-    ref = monte_carlo(BASE, make_errors, realizations=3, seed=5, speeds=SPEEDS, workers=1)
+    ref = monte_carlo(BASE, make_errors, realizations=3, seed=5, speeds=SPEEDS, workers=1, full_spectrum=False)
     for name in ("max_x", "min_x", "free_fraction", "backside_fraction", "period", "rms_m", "harmonics", "seeds"):
         assert np.array_equal(getattr(mine, name), getattr(ref, name)), name
+    # the batch default is the full spectrum; the lane gives the same numbers when asked for it
+    full = run(BASE, make_errors, realizations=1, seed=5, speeds=SPEEDS, full_spectrum=True)
+    batch = monte_carlo(BASE, make_errors, realizations=1, seed=5, speeds=SPEEDS, workers=1)
+    assert batch.meta["full_spectrum"] and np.array_equal(full.max_x, batch.max_x)
+    assert not np.array_equal(full.max_x, ref.max_x[:1])
     total = 3 * 2 * SPEEDS.size
     assert calls[-1] == (total, total) and all(t == total for _, t in calls)
     assert all(a[0] <= b[0] for a, b in zip(calls[:-1], calls[1:]))

@@ -138,3 +138,22 @@ def test_weak_damping_uses_newton_and_still_agrees():
 def test_bad_long_period_option():
     with pytest.raises(InputError, match="long_period"):
         SolverOptions(long_period="fast")
+
+
+def test_cli_runs_generated_errors_with_the_full_spectrum_unless_told(tmp_path):
+    """`simulate` on a preset with generated errors: the hunting-cycle spectrum by default (period 1204 mesh
+    periods for 28/43), the mesh harmonics with --mesh-harmonics-only (the paper's reduction: period 1)."""
+    from solver.cli import main
+
+    root = Path(__file__).resolve().parents[1]
+    text = (root / "presets" / "cnh-28-43.toml").read_text()
+    assert 'source = "table"' in text
+    preset = tmp_path / "generated.toml"
+    preset.write_text(text.replace('source = "table"', 'source = "generated"', 1))
+    out = {}
+    for name, extra in (("full", []), ("mesh", ["--mesh-harmonics-only"])):
+        path = tmp_path / f"{name}.json"
+        assert main(["simulate", str(preset), "--speed", "1.0", "--json", str(path)] + extra) == 0
+        out[name] = json.loads(path.read_text())
+    assert out["full"]["period"] == 1204 and out["mesh"]["period"] == 1
+    assert out["full"]["max"] > out["mesh"]["max"]

@@ -56,8 +56,11 @@ def statistics(result: MonteCarloResult, direction: str | None = None, *, bins: 
 
 
 def run(base_model, make_errors, *, realizations: int, seed: int = 0, speeds, directions=DIRECTIONS, options=None,
-        progress=None, should_stop=None, chunk: int = 8) -> MonteCarloResult:
-    """All realisations in this process. progress(done_speeds, total_speeds); should_stop() → Cancelled."""
+        progress=None, should_stop=None, chunk: int = 8, full_spectrum: bool = False) -> MonteCarloResult:
+    """All realisations in this process. progress(done_speeds, total_speeds); should_stop() → Cancelled.
+
+    full_spectrum: every line of each realisation's hunting cycle (as `python -m solver montecarlo` does by
+    default) instead of its mesh harmonics (the paper's reduction, this function's default)."""
     from ..sweep import sweep
 
     n, seed, directions, speeds = checked_inputs(realizations, seed, directions, speeds)
@@ -69,7 +72,7 @@ def run(base_model, make_errors, *, realizations: int, seed: int = 0, speeds, di
     for i, s in enumerate(seeds):
         if should_stop is not None and should_stop():
             raise Cancelled(f"Monte Carlo stopped after {i} of {n} realisations")
-        models, es = realisation_models(base_model, make_errors, [s])
+        models, es = realisation_models(base_model, make_errors, [s], full_spectrum=full_spectrum)
         sets.append(es[0])
         for d, direction in enumerate(directions):
             base = done
@@ -89,4 +92,4 @@ def run(base_model, make_errors, *, realizations: int, seed: int = 0, speeds, di
                             min_x=arrays["min"], free_fraction=arrays["free"], backside_fraction=arrays["backside"],
                             period=arrays["period"], rms_m=np.array([e.rms_m for e in sets]),
                             harmonics=np.array([e.harmonics for e in sets]),
-                            meta={"full_spectrum": False, "error_options": sets[0].options.to_dict()})
+                            meta={"full_spectrum": full_spectrum, "error_options": sets[0].options.to_dict()})

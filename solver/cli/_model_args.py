@@ -8,12 +8,18 @@ import io
 from ..validation import InputError, in_range
 
 
+MESH_HARMONICS_HELP = ("generated errors: keep only their mesh harmonics (the paper's reduction: the error repeats "
+                       "every mesh cycle, as if all teeth were alike) instead of the whole hunting-cycle spectrum "
+                       "with its shaft-order sidebands (default; the tooth-to-tooth differences)")
+
+
 def add_model_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("model", metavar="MODEL", help="a preset name (`python -m solver presets`) or a TOML file, "
                    "physical or with a [dimensionless] table (damping_ratio, load, stiffness, error, ...)")
     p.add_argument("--damping", type=float, metavar="ZETA", help="override the damping ratio ζ (>= 0)")
     p.add_argument("--errors", choices=("on", "off"), default="on",
                    help="'off' drops the manufacturing-error harmonics (default on)")
+    p.add_argument("--mesh-harmonics-only", action="store_true", help=MESH_HARMONICS_HELP)
     p.add_argument("--torque", type=float, metavar="NM", help="pinion torque in N m (physical presets only)")
     p.add_argument("--smoothing", type=float, metavar="ALPHA_2B",
                    help="use the paper's tanh smoothing (Eq. 6) with α·2b instead of the exact dead zone "
@@ -29,7 +35,8 @@ def model_from_args(args):
         in_range("--torque", args.torque, lo=0.0, lo_open=True, unit="N m")
     if args.damping is not None:
         in_range("--damping", args.damping, lo=0.0)
-    model = load_model(args.model, torque_Nm=args.torque, damping_ratio=args.damping, errors=args.errors == "on")
+    model = load_model(args.model, torque_Nm=args.torque, damping_ratio=args.damping, errors=args.errors == "on",
+                       full_spectrum=not args.mesh_harmonics_only)
     if args.smoothing is not None:
         model = model.replace(smoothing=in_range("--smoothing", args.smoothing, lo=0.0, lo_open=True))
     return model

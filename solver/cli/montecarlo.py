@@ -7,6 +7,7 @@ import time
 
 import numpy as np
 
+from ._model_args import MESH_HARMONICS_HELP
 from .errors import add_error_arguments, error_options, tolerances
 
 NAME = "montecarlo"
@@ -31,8 +32,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run the sweeps on this Dask scheduler")
     p.add_argument("--connect-timeout-s", type=float, default=10.0, metavar="S",
                    help="--scheduler: time allowed to connect and get the scheduler's answer (default 10 s)")
-    p.add_argument("--full-spectrum", action="store_true",
-                   help="excite with the whole hunting-cycle spectrum, not only the mesh harmonics (slow)")
+    p.add_argument("--mesh-harmonics-only", action="store_true", help=MESH_HARMONICS_HELP)
     p.add_argument("--json", metavar="OUT", help="write the results as JSON")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_error_arguments(p, points_flag="--profile-points")
@@ -99,7 +99,7 @@ def run(args) -> int:
     try:
         res = monte_carlo(base, lambda s: generate_errors(pair, tol, s, options=opts), realizations=n, seed=seed,
                           speeds=speeds, directions=directions, workers=args.workers, scheduler=scheduler,
-                          full_spectrum=args.full_spectrum, progress=progress)
+                          full_spectrum=not args.mesh_harmonics_only, progress=progress)
     except OSError as err:
         if scheduler is None:
             raise

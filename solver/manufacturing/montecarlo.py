@@ -216,7 +216,7 @@ def checked_inputs(realizations, seed, directions, speeds):
 
 def monte_carlo(base_model, make_errors: Callable[[int], object], *, realizations: int, seed: int = 0,
                 speeds, directions=DIRECTIONS, options=None, workers: int | None = None,
-                scheduler: str | None = None, full_spectrum: bool = False,
+                scheduler: str | None = None, full_spectrum: bool = True,
                 progress: Callable[[int, int], None] | None = None,
                 pool_startup_s: float = POOL_STARTUP_S) -> MonteCarloResult:
     """The Monte Carlo of the module docstring.
@@ -228,8 +228,9 @@ def monte_carlo(base_model, make_errors: Callable[[int], object], *, realization
         speeds: the Ω grid of every sweep. directions: "forward", "backward" or both.
         options: SolverOptions for the sweeps. workers: local processes (None: all cores; 1: in-process).
         scheduler: a Dask scheduler address ("tcp://host:port") instead of local processes.
-        full_spectrum: excite with the full hunting-cycle spectrum (N_e = lcm(Z1, Z2)) instead of the paper's
-            mesh harmonics (much slower sweeps: the forcing period is the hunting cycle).
+        full_spectrum: excite with the full hunting-cycle spectrum (N_e = lcm(Z1, Z2): the mesh harmonics and
+            their shaft-order sidebands, what a measured gear spectrum shows; default). False: the paper's
+            reduction to options.harmonics mesh harmonics (N_e = 1), 41-48 % of the error's AC energy on Table 1.
         progress: callback(done, total) after every finished sweep.
         pool_startup_s: see run_jobs (0: always use the worker pool when workers > 1).
     """
