@@ -13,7 +13,7 @@ import sys
 from ..validation import InputError
 
 COMMANDS = ["presets", "simulate", "sweep", "stiffness", "errors", "montecarlo", "dynamic_factor", "analyze",
-            "reproduce"]
+            "map", "reproduce"]
 
 
 class _Parser(argparse.ArgumentParser):

@@ -127,15 +127,17 @@ def realisation_models(base_model, make_errors: Callable[[int], object], seeds, 
 POOL_STARTUP_S = 1.5
 
 
-def run_jobs(jobs: list[SweepJob], *, workers: int | None = None, scheduler: str | None = None,
+def run_jobs(jobs: list, *, workers: int | None = None, scheduler: str | None = None,
              progress: Callable[[int, int], None] | None = None,
-             pool_startup_s: float = POOL_STARTUP_S) -> list[dict]:
-    """Run the sweeps in job order: in-process, on up to `workers` local processes, or on a Dask scheduler.
+             pool_startup_s: float = POOL_STARTUP_S, fn: Callable | None = None) -> list[dict]:
+    """Run the jobs in job order (fn(job), default run_sweep_job: a picklable module-level function for local
+    processes and Dask): in-process, on up to `workers` local processes, or on a Dask scheduler.
 
     Locally the first two jobs run in-process; the second one's time (the first includes loading the compiled
     kernels) estimates the rest. If the rest would take less than the pool's start-up would save
     (pool_startup_s · w/(w − 1)), everything stays in-process; pool_startup_s = 0 always uses the pool.
     """
+    job_fn = fn or run_sweep_job
     total = len(jobs)
     out: list[dict | None] = [None] * total
     done = 0
@@ -149,7 +151,7 @@ def run_jobs(jobs: list[SweepJob], *, workers: int | None = None, scheduler: str
         from distributed import Client, as_completed
 
         with Client(scheduler) as client:  # the default client inside: as_completed needs one
-            futures = client.map(run_sweep_job, jobs, pure=False)
+            futures = client.map(job_fn, jobs, pure=False)
             index = {f.key: i for i, f in enumerate(futures)}
             for fut in as_completed(futures):
                 out[index[fut.key]] = fut.result()
@@ -162,7 +164,7 @@ def run_jobs(jobs: list[SweepJob], *, workers: int | None = None, scheduler: str
     if workers > 1 and pool_startup_s > 0:
         for i in range(min(2, total)):
             t0 = time.perf_counter()
-            out[i] = run_sweep_job(jobs[i])
+            out[i] = job_fn(jobs[i])
             done, first = done + 1, i + 1
             tick()
         estimate_s = (time.perf_counter() - t0) * (total - first)
@@ -170,14 +172,14 @@ def run_jobs(jobs: list[SweepJob], *, workers: int | None = None, scheduler: str
             workers = 1
     if workers <= 1 or total - first <= 1:
         for i in range(first, total):
-            out[i] = run_sweep_job(jobs[i])
+            out[i] = job_fn(jobs[i])
             done += 1
             tick()
         return out
     import concurrent.futures as cf
 
     with cf.ProcessPoolExecutor(max_workers=min(workers, total - first), mp_context=_context()) as pool:
-        futures = {pool.submit(run_sweep_job, jobs[i]): i for i in range(first, total)}
+        futures = {pool.submit(job_fn, jobs[i]): i for i in range(first, total)}
         for fut in cf.as_completed(futures):
             out[futures[fut]] = fut.result()
             done += 1
