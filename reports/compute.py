@@ -340,7 +340,8 @@ def montecarlo_section(s: Settings, progress) -> dict:
     model = case.to_model()
     res = monte_carlo(model, lambda seed: generate_errors(case.pair, case.tolerance, seed),
                       realizations=s.mc_realizations, seed=int(case.seed or 0), speeds=_grid(s, s.mc_points),
-                      workers=s.workers, progress=lambda d, t: progress())
+                      workers=s.workers, progress=lambda d, t: progress(),
+                      full_spectrum=False)  # the paper's Fig. 7 Monte Carlo: its four mesh harmonics per set
     return {"realizations": s.mc_realizations, "seeds": res.seeds.tolist(), "speeds": res.speeds.tolist(),
             "maxima": res.maxima.tolist(), "mean_of_maxima": res.mean_of_maxima, "max_of_maxima": res.max_of_maxima,
             "rms_m": res.rms_m.tolist(), "envelope": {k: np.asarray(v).tolist() for k, v in res.bands(None).items()},
