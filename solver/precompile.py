@@ -30,7 +30,8 @@ DEFAULT_LOAD_AVERAGE = 11.0
 
 def warm_kernels() -> None:
     """Compile (or load from numba's cache) every kernel signature the dashboard and the CLI's simulate/sweep use,
-    on a small model: the exact-switching and the smoothed integrator, and the sweep kernel."""
+    on a small model: the exact-switching and the smoothed integrator, the sweep kernel, and the long-period path
+    of the full error spectrum."""
     from .model import Model
     from .simulate import simulate
     from .sweep import sweep
@@ -39,6 +40,11 @@ def warm_kernels() -> None:
     simulate(m, 1.0)
     simulate(m.replace(smoothing=50.0), 1.0)
     sweep(m, [0.8, 1.0], "forward", progress=lambda d, t: None, should_stop=lambda: False)
+    # the full error spectrum repeats over many mesh cycles (the hunting cycle): solver/hunting.py's kernels
+    # (N_e >= hunting.LONG_PERIOD mesh periods and more than 32 harmonics take that path)
+    hunting = m.replace(error=tuple((0.004 / (1 + k), 0.3 * k) for k in range(1, 41)), error_period_mesh_cycles=64)
+    simulate(hunting, 1.0)
+    sweep(hunting, [0.8, 1.0], "forward", progress=lambda d, t: None, should_stop=lambda: False)
 
 
 def _dispatchers() -> list:
