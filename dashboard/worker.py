@@ -250,6 +250,10 @@ class SolverWorker:
                 break
             kind = msg[0]
             if kind == "ready":
+                with self._lock:  # a job sent during the warm-up starts now: its clock too
+                    first = next(iter(self._open), None)
+                    if first is not None:
+                        self._open[first] = time.monotonic()
                 self.ready.set()
                 self.on_event(Event("ready", seconds=msg[1], message=msg[2]))
                 continue
@@ -293,6 +297,10 @@ class SolverWorker:
         while not self._closing:
             time.sleep(0.2)
             running = self._running
+            # the warm-up (numba compiling, minutes on a loaded machine) is not the job's time: killing it would
+            # only start the same compilation again, for ever
+            if not self.ready.is_set():
+                continue
             if running is not None and time.monotonic() - running[1] > self.time_limit_s:
                 try:
                     self.restart(f"solver job exceeded the time limit of {self.time_limit_s:g} s and was stopped",

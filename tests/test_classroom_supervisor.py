@@ -8,6 +8,11 @@ from dashboard.classroom.fair_queue import FairScheduler
 from dashboard.worker import SolverWorker
 
 
+def warm():
+    """The pool's warm-up here: it imports this module in each child before "ready", so the jobs' 2 s limit is
+    theirs alone (the import takes seconds on a loaded machine)."""
+
+
 def hang(request, ctx=None):  # runs in the solver process
     time.sleep(600)
 
@@ -41,7 +46,7 @@ def _collect():
 
 
 def test_hung_and_crashing_jobs_do_not_stall_the_queue():
-    sched = FairScheduler(1, lambda cb: SolverWorker(cb, time_limit_s=2.0, name="test-pool").start())
+    sched = FairScheduler(1, lambda cb: SolverWorker(cb, warmup="test_classroom_supervisor:warm", time_limit_s=2.0, name="test-pool").start())
     try:
         a_events, a, a_wait = _collect()
         b_events, b, b_wait = _collect()

@@ -56,6 +56,11 @@ def hang(request, ctx):
     time.sleep(3600)
 
 
+def warm():
+    """The lanes' warm-up in these tests: resolving it imports this module in the child before it says "ready",
+    so a job's time is its own, not the import's (seconds on a loaded machine, against limits of 1-2 s here)."""
+
+
 class Recorder:
     def __init__(self):
         self.q: queue.Queue[Event] = queue.Queue()
@@ -80,7 +85,7 @@ class Recorder:
 @pytest.fixture
 def worker():
     rec = Recorder()
-    w = SolverWorker(rec, time_limit_s=2.0, name="test").start()
+    w = SolverWorker(rec, warmup=f"{HERE}:warm", time_limit_s=2.0, name="test").start()
     assert w.ready.wait(60)
     w.rec = rec
     yield w
@@ -196,7 +201,7 @@ def test_a_job_submitted_while_the_process_restarts_is_not_lost():
         if ev.kind == "restarted" and "gen" not in box:
             box["gen"] = w.submit(f"{HERE}:echo_after", {"sleep_s": 0.0, "value": "after restart"})
 
-    w = SolverWorker(handler, time_limit_s=1.0, name="test").start()
+    w = SolverWorker(handler, warmup=f"{HERE}:warm", time_limit_s=1.0, name="test").start()
     try:
         assert w.ready.wait(60)
         w.submit(f"{HERE}:hang", None)
@@ -220,3 +225,20 @@ def test_a_process_dying_while_idle_does_not_rerun_the_finished_job(worker):
     assert worker.ready.wait(60)
     time.sleep(0.5)
     assert sum(e.kind == "result" and e.gen == g for e in rec.all) == 1
+
+
+def slow_warm():
+    time.sleep(2.5)
+
+
+def test_the_warm_up_does_not_count_against_a_jobs_time_limit():
+    """A job sent while the child still compiles (numba: minutes on a loaded machine) is timed from "ready":
+    counted from the send, the watchdog killed the warm-up, and the new process compiled again, for ever."""
+    rec = Recorder()
+    w = SolverWorker(rec, warmup=f"{HERE}:slow_warm", time_limit_s=1.0, name="test").start()
+    try:
+        g = w.submit(f"{HERE}:echo_after", {"sleep_s": 0.0, "value": "after warm-up"})
+        assert rec.wait(lambda e: e.kind == "result" and e.gen == g, timeout=60).result == "after warm-up"
+        assert not any(e.kind == "restarted" for e in rec.all), [(e.kind, e.message) for e in rec.all]
+    finally:
+        w.close()
