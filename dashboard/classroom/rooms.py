@@ -234,6 +234,9 @@ def build_shared(server, session, *, presenter_key: str | None, limiter: ClientL
         else:
             if settings is not None:
                 session.apply_settings(settings)
+                # shown before the start is announced: a browser reconnecting after a crash gets the saved values,
+                # not the preset's for a moment (bounded: on a stuck inbox the start goes on, the values follow)
+                session.inbox.wait_idle(30.0)
         session.on_settings = lambda s: store.save_soon(settings_to_state(s))
     if lock is not None:
         session.set_presenter_text("control: nobody yet (the presenter enters the key in the Presenter panel)")
