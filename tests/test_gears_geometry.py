@@ -151,3 +151,24 @@ def test_outline_orientation_tooth0_on_x_axis(cnh):
     assert abs(math.atan2(tip[1], tip[0])) < math.pi / g.teeth
     # the start of the outline is the middle of the space before tooth 0
     assert math.atan2(pts[0, 1], pts[0, 0]) == pytest.approx(-math.pi / g.teeth)
+
+
+def test_zero_backlash_pairs_are_accepted():
+    """backlash_m = 0 (its documented lower bound) and an unshifted pair at its standard centre distance have no
+    backlash; the formula's round-off (±1e-15 m) must not be read as overlapping teeth."""
+    from solver.gears.stiffness import mesh_stiffness
+
+    g = _gear()  # 30 teeth, m = 4 mm, x = 0: standard centre distance 120 mm
+    at_standard = GearPair(g, g, centre_distance_m=0.120)
+    assert at_standard.backlash_loa_m == 0.0
+    assert at_standard.operating_pressure_angle_deg == pytest.approx(20.0, abs=1e-9)
+    from_zero = GearPair(g, g, backlash_m=0.0)
+    assert from_zero.backlash_loa_m == 0.0 and from_zero.a_m == pytest.approx(0.120, rel=1e-12)
+    st = mesh_stiffness(from_zero, 200.0)
+    assert st.k_mean > 0 and np.all(np.isfinite(st.k))
+    # the allowance is 1e-9 of the module: a real overlap of a micrometre on the line of action is still refused
+    tol = at_standard.backlash_tolerance_m
+    assert tol == pytest.approx(4e-12)
+    closer = 0.120 - 1e-6 / (2 * math.sin(math.radians(20)))  # about 1 µm of overlap along the line of action
+    with pytest.raises(InputError, match=r"^centre_distance_m too small: the teeth overlap"):
+        GearPair(g, g, centre_distance_m=closer)

@@ -245,7 +245,7 @@ class GearPair:
         else:
             in_range("backlash_m", self.backlash_m, lo=0.0, hi=self.pinion.base_pitch_m, unit="m")
         a = self.a_m
-        if self.backlash_loa_m < 0:
+        if self._backlash_at(a) < -self.backlash_tolerance_m:
             raise InputError("centre_distance_m", f"too small: the teeth overlap (backlash on the line of action "
                              f"{self.backlash_loa_m * 1e3:.4g} mm < 0) at a = {a * 1e3:.6g} mm")
         clearance = a - self.pinion.tip_radius_m - self.gear.root_radius_m
@@ -299,9 +299,18 @@ class GearPair:
         return math.degrees(self.operating_pressure_angle_rad)
 
     @property
+    def backlash_tolerance_m(self) -> float:
+        """Round-off allowance on 2b: the backlash formula subtracts lengths of the order of the base pitch, so a
+        zero-backlash pair (backlash_m = 0, or an unshifted pair at its standard centre distance) evaluates to
+        ±1e-15 m; 1e-9 of the module is far below any manufactured clearance and far above that round-off."""
+        return 1e-9 * self.pinion.module_m
+
+    @property
     def backlash_loa_m(self) -> float:
-        """2b: the normal backlash, the gap between the coast flanks along the line of action (m)."""
-        return self._backlash_at(self.a_m)
+        """2b: the normal backlash, the gap between the coast flanks along the line of action (m); a value within
+        the round-off allowance (backlash_tolerance_m) of zero is zero."""
+        value = self._backlash_at(self.a_m)
+        return 0.0 if abs(value) <= self.backlash_tolerance_m else value
 
     @property
     def circular_backlash_m(self) -> float:
