@@ -203,19 +203,57 @@ def test_torque_beyond_the_contact_laws_is_rejected(relief):
         mesh_stiffness(relief, 20000.0)
 
 
+def _iso_c_gamma_by_hand(z1, z2, x1, x2, h_fp1_m, h_fp2_m, eps, b_mm, line_load_N_mm):
+    """ISO 6336-1 method B written out from the standard's formulas, nothing shared with the code under test:
+    c′ = c′_th C_M C_R C_B cos β ((F_t K_A/b)/100)^0.25 below 100 N/mm (factor 1 above), c_γα = c′(0.75 ε_α + 0.25);
+    spur (cos β = 1), solid blanks C_R = 1, C_M = 0.8, α = 20°; times b, in N/m."""
+    q = (0.04723 + 0.15551 / z1 + 0.25791 / z2 - 0.00635 * x1 - 0.11654 * x1 / z1 - 0.00193 * x2
+         - 0.24188 * x2 / z2 + 0.00529 * x1**2 + 0.00182 * x2**2)
+    c_b = 0.5 * ((1 + 0.5 * (1.2 - h_fp1_m)) + (1 + 0.5 * (1.2 - h_fp2_m)))
+    load = (line_load_N_mm / 100.0) ** 0.25 if line_load_N_mm < 100.0 else 1.0
+    c_prime = (1.0 / q) * 0.8 * 1.0 * c_b * 1.0 * load
+    return c_prime * (0.75 * eps + 0.25) * b_mm * 1e6
+
+
 def test_iso6336_c_gamma_table1(relief):
     from solver.gears.stiffness import iso6336_c_gamma
 
-    x1, x2 = 1.93 / 3, 2.75 / 3
-    q = (0.04723 + 0.15551 / 28 + 0.25791 / 43 - 0.00635 * x1 - 0.11654 * x1 / 28 - 0.00193 * x2
-         - 0.24188 * x2 / 43 + 0.00529 * x1**2 + 0.00182 * x2**2)
-    c_b = 0.5 * ((1 + 0.5 * (1.2 - 4.38 / 3)) + (1 + 0.5 * (1.2 - 4.15 / 3)))  # rack dedendum 4.38 / 4.15 mm
-    expected = 0.8 * c_b / q * (0.75 * relief.contact_ratio + 0.25) * 20 * 1e6  # N/m
-    assert iso6336_c_gamma(relief) == pytest.approx(expected, rel=1e-9)
+    # Table 1: z 28/43, x = 1.93/3, 2.75/3, rack dedendum 4.38 / 4.15 mm (m = 3 mm), b = 20 mm; ε_α from the tip and
+    # base circles and the centre distance 111.0 mm by the textbook formula (a route of its own)
+    rb1, rb2 = 42 * math.cos(math.radians(20)), 64.5 * math.cos(math.radians(20))  # mm
+    aw = math.acos((rb1 + rb2) / 111.0)
+    eps = (math.sqrt(46.55**2 - rb1**2) + math.sqrt(69.85**2 - rb2**2) - 111.0 * math.sin(aw)) / (
+        math.pi * 3.0 * math.cos(math.radians(20)))
+    assert eps == pytest.approx(relief.contact_ratio, rel=1e-9)
+    args = (28, 43, 1.93 / 3, 2.75 / 3, 4.38 / 3, 4.15 / 3, eps, 20.0)
+    full = _iso_c_gamma_by_hand(*args, 470.0 / 0.042 / 20.0)
+    assert iso6336_c_gamma(relief) == pytest.approx(full, rel=1e-9)
     assert iso6336_c_gamma(relief) == pytest.approx(3.54e8, rel=0.01)
-    # below 100 N/mm of line load the standard scales c' down in proportion
-    low = 50.0 * relief.pinion.reference_radius_m * 20.0  # torque giving 50 N/mm
-    assert iso6336_c_gamma(relief, low) == pytest.approx(0.5 * expected, rel=1e-9)
+    for line_load in (100.0, 50.0, 25.0, 5.0):  # at and below 100 N/mm the fourth root of the load ratio
+        torque = line_load * relief.pinion.reference_radius_m * 20.0
+        assert iso6336_c_gamma(relief, torque) == pytest.approx(_iso_c_gamma_by_hand(*args, line_load), rel=1e-9)
+    # at 50 N/mm the factor is 0.5^0.25 = 0.841, not the linear 0.5 an earlier version used
+    low = iso6336_c_gamma(relief, 50.0 * relief.pinion.reference_radius_m * 20.0)
+    assert low / full == pytest.approx(0.5**0.25, rel=1e-12)
+    # above the reference load nothing changes
+    assert iso6336_c_gamma(relief, 470.0) == pytest.approx(full, rel=1e-12)
+
+
+def test_iso6336_validity_warnings(relief):
+    from solver.gears.stiffness import iso6336_validity
+
+    warn = iso6336_validity(relief)  # Table 1: x1 = 0.643 < x2 = 0.917
+    assert len(warn) == 1 and "x1 = 0.6433 < x2 = 0.9167" in warn[0] and "x1 ≥ x2" in warn[0]
+    assert mesh_stiffness(relief, 470.0).iso6336_warnings == warn
+    assert mesh_stiffness(relief, 470.0).to_dict()["iso6336_warnings"] == list(warn)
+    standard = GearPair(_standard(30), _standard(30), backlash_m=0.0)
+    assert iso6336_validity(standard) == ()
+    shifted = GearPair(dataclasses.replace(_standard(30), profile_shift=1.2, tip_diameter_m=0.128 + 0.0096 - 0.002,
+                                           root_diameter_m=0.110 + 0.0096),
+                       dataclasses.replace(_standard(30), profile_shift=1.0, tip_diameter_m=0.128 + 0.008 - 0.002,
+                                           root_diameter_m=0.110 + 0.008), backlash_m=0.1e-3)
+    msgs = iso6336_validity(shifted)
+    assert len(msgs) == 1 and "x1 + x2 = 2.2 outside [-0.5, 2]" in msgs[0]
 
 
 def test_coast_stiffness_is_the_reversed_drive_curve(relief):

@@ -3,7 +3,8 @@
 Where each input comes from (docs/engineering.md has the reasons):
   c_γα   stiffness="spurdyn" (default): k_mean / b, spurdyn's mean mesh stiffness per face width at the torque;
          then n_E1 is exactly the model's resonance, N = Ω. stiffness="iso": the standard's own c_γα·b
-         (solver.gears.stiffness.iso6336_c_gamma, C_M = 0.8, C_R = 1, C_B from the racks, line-load scaling).
+         (solver.gears.stiffness.iso6336_c_gamma, C_M = 0.8, C_R = 1, C_B from the racks, c′ times
+         ((F_t/b)/100)^0.25 below 100 N/mm; the dynamic-factor CLI warns where the pair is outside the formula).
   c'     c_γα / (0.75 ε_α + 0.25): the standard's relation between single and mesh stiffness, inverted.
   m_red  m_e / b, m_e of Eq. (2) with base radii and the gears' inertias (ISO's m* = J*/r_b² per face width;
          the standard's solid-disc formula for J* is not needed since the inertias are known).

@@ -50,6 +50,11 @@ def run(args) -> int:
     f_static = static_force_N(case)
     inp = inputs_from_case(case, accuracy_grade=args.grade, stiffness=args.iso_stiffness, running_in=args.running_in,
                            sigma_h_lim_MPa=args.sigma_hlim)
+    if args.iso_stiffness == "iso":
+        from ..gears.stiffness import iso6336_validity
+        from .stiffness import print_iso_warnings
+
+        print_iso_warnings(iso6336_validity(case.pair))
     speeds = np.linspace(args.lo, args.hi, args.points)
     curve = dynamic_factor_curve(model, speeds, damping=args.damping_force, static_force_N=f_static)
     rows = []

@@ -83,4 +83,13 @@ def run(args) -> int:
           f"{st.k_max:.4g}, pp {st.k_pp:.4g}), STE_pp = {st.ste_pp * 1e6:.3g} um, omega_n = {st.omega_n:.4g} rad/s "
           f"(pitch-diameter convention {st.omega_n_pitch:.4g}), eps_alpha = {st.contact_ratio:.4f}, "
           f"psi = {st.backside_phase:.4f} rad, ISO 6336 c_gamma_alpha*b = {st.iso6336_c_gamma:.4g} N/m")
+    print_iso_warnings(st.iso6336_warnings)
     return 0
+
+
+def print_iso_warnings(warnings) -> None:
+    """Each condition of ISO 6336-1 method B's stiffness formula the pair violates, on stderr."""
+    import sys
+
+    for w in warnings:
+        print(f"warning: ISO 6336-1 method B c_gamma_alpha outside its validity: {w}", file=sys.stderr)

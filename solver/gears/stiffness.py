@@ -83,6 +83,8 @@ class MeshStiffness:
     omega_n_pitch: float  # the same with reference pitch diameters (the paper's figures' convention)
     iso6336_c_gamma: float  # ISO 6336-1 method B mesh stiffness c_γα·b (N/m), a plausibility figure
     options: StiffnessOptions
+    iso6336_warnings: tuple[str, ...] = ()  # where the pair lies outside method B's validity (iso6336_validity)
+    method: str = "pe"  # how k was computed: "pe" (potential energy) or "fe" (finite elements, solver.gears.fe)
 
     @property
     def k_mean(self) -> float:
@@ -115,7 +117,8 @@ class MeshStiffness:
             "contact_ratio": self.contact_ratio, "harmonics": [list(h) for h in self.harmonics],
             "backside_phase": self.backside_phase, "backside_fit_rms": self.backside_fit_rms,
         "coast_k": self.coast_k.tolist(),
-            "iso6336_c_gamma": self.iso6336_c_gamma, "options": self.options.to_dict(),
+            "iso6336_c_gamma": self.iso6336_c_gamma, "iso6336_warnings": list(self.iso6336_warnings),
+            "method": self.method, "options": self.options.to_dict(),
         }
 
 
@@ -186,18 +189,30 @@ def backside_phase(pair: GearPair, k: np.ndarray) -> tuple[float, float]:
     return float(np.mod(2 * math.pi * best, 2 * math.pi)), rms
 
 
-def iso6336_c_gamma(pair: GearPair, torque_Nm: float | None = None) -> float:
-    """ISO 6336-1:2006 method B: c_γα = c′(0.75 ε_α + 0.25), c′ = c′_th C_M C_R C_B (spur, solid blanks C_R = 1).
+# ISO 6336-1 method B states where its q′ fit and C_B correction were made (the limits as independent rating
+# implementations quote them; the standard's own text was not available here).
+ISO_X_SUM_RANGE = (-0.5, 2.0)
+ISO_LINE_LOAD_REF_N_MM = 100.0
 
-    Below a line load F_t/b of 100 N/mm (F_t = T/r on the reference circle, K_A = 1) the standard scales c′ by
-    (F_t/b)/100; `torque_Nm` None skips that.
+
+def _iso_shifts(pair: GearPair) -> tuple[float, float]:
+    return pair.pinion.generating_shift, pair.gear.generating_shift
+
+
+def iso6336_c_gamma(pair: GearPair, torque_Nm: float | None = None) -> float:
+    """ISO 6336-1:2006 method B: c_γα = c′(0.75 ε_α + 0.25), c′ = c′_th C_M C_R C_B cos β (spur: cos β = 1, solid
+    blanks C_R = 1).
+
+    Below a line load F_t K_A/b of 100 N/mm (F_t = T/r on the reference circle, K_A = 1) the standard multiplies c′
+    by ((F_t K_A/b)/100)^0.25; `torque_Nm` None skips that.
 
     1/c′_th = q′ = 0.04723 + 0.15551/z1 + 0.25791/z2 − 0.00635 x1 − 0.11654 x1/z1 − 0.00193 x2 − 0.24188 x2/z2
               + 0.00529 x1² + 0.00182 x2²  (mm µm/N);  C_M = 0.8;  C_B = [1 + 0.5(1.2 − h_fP/m)][1 − 0.02(20° − α)].
-    Returned times the face width, in N/m.
+    Returned times the face width, in N/m. Where the pair lies outside the formula's validity: iso6336_validity.
     """
     p, g = pair.pinion, pair.gear
-    z1, z2, x1, x2 = p.teeth, g.teeth, p.generating_shift, g.generating_shift
+    z1, z2 = p.teeth, g.teeth
+    x1, x2 = _iso_shifts(pair)
     q = (0.04723 + 0.15551 / z1 + 0.25791 / z2 - 0.00635 * x1 - 0.11654 * x1 / z1 - 0.00193 * x2
          - 0.24188 * x2 / z2 + 0.00529 * x1**2 + 0.00182 * x2**2)
     c_th = 1.0 / q  # N/(mm µm)
@@ -209,9 +224,25 @@ def iso6336_c_gamma(pair: GearPair, torque_Nm: float | None = None) -> float:
     b_mm = min(p.face_width_m, g.face_width_m) * 1e3
     if torque_Nm is not None:
         line_load = torque_Nm / p.reference_radius_m / b_mm  # N/mm
-        c_prime *= min(1.0, line_load / 100.0)
+        c_prime *= min(1.0, line_load / ISO_LINE_LOAD_REF_N_MM) ** 0.25
     c_gamma = c_prime * (0.75 * pair.contact_ratio + 0.25)
     return c_gamma * b_mm * 1e6  # N/(mm µm) · mm = N/µm = 1e6 N/m
+
+
+def iso6336_validity(pair: GearPair) -> tuple[str, ...]:
+    """The conditions of ISO 6336-1 method B's c′_th and C_B that this pair violates (empty: none).
+
+    The q′ fit is stated for external gears with x1 ≥ x2 and −0.5 ≤ x1 + x2 ≤ 2 (β ≤ 45°: spur pairs always meet
+    it); other racks than the standard one enter only through C_B.
+    """
+    x1, x2 = _iso_shifts(pair)
+    out = []
+    if x1 < x2:
+        out.append(f"x1 = {x1:.4g} < x2 = {x2:.4g}: the q′ formula of method B assumes x1 ≥ x2")
+    if not ISO_X_SUM_RANGE[0] <= x1 + x2 <= ISO_X_SUM_RANGE[1]:
+        out.append(f"x1 + x2 = {x1 + x2:.4g} outside [{ISO_X_SUM_RANGE[0]:g}, {ISO_X_SUM_RANGE[1]:g}], the range "
+                   f"of the q′ fit")
+    return tuple(out)
 
 
 def mesh_stiffness(pair: GearPair, torque_Nm: float, options: StiffnessOptions | None = None) -> MeshStiffness:
@@ -232,4 +263,4 @@ def mesh_stiffness(pair: GearPair, torque_Nm: float, options: StiffnessOptions |
         force_N=force, torque_Nm=torque, harmonics=harm, backside_phase=psi, backside_fit_rms=psi_rms,
         coast_k=coast_stiffness(pair, k),
         contact_ratio=pair.contact_ratio, omega_n=math.sqrt(k0 / m_e), omega_n_pitch=math.sqrt(k0 / m_e_pitch),
-        iso6336_c_gamma=iso6336_c_gamma(pair, torque), options=opt)
+        iso6336_c_gamma=iso6336_c_gamma(pair, torque), options=opt, iso6336_warnings=iso6336_validity(pair))
