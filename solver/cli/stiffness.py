@@ -22,6 +22,11 @@ def add_arguments(p):
     p.add_argument("--body-torsion", choices=("coupled", "per_pair"), help="body torsion in series with the "
                    "whole mesh (coupled) or Sainsot's body formula in every pair (per_pair)")
     p.add_argument("--no-corner-contact", action="store_true", help="no tip-corner contact outside the path")
+    p.add_argument("--method", choices=("pe", "fe"), default="pe",
+                   help="pe: potential-energy compliances (fast, default); fe: finite-element compliance of each whole "
+                   "gear (plane strain, bore clamped) with Weber's contact and the same LTCA (solver/gears/fe_stiffness.py)")
+    p.add_argument("--fe-divisions", type=int, default=None, metavar="N",
+                   help="FE boundary spacing module/N on the loaded teeth (default 12; 6 is coarse, 24 fine)")
     p.add_argument("--paper-table", metavar="MD", nargs="?", const="docs/stiffness-table.md",
                    help="regenerate the comparison with the paper's figures (default docs/stiffness-table.md)")
 
@@ -65,8 +70,22 @@ def run(args) -> int:
     except TypeError as err:
         raise InputError("stiffness", str(err)) from None
     case = case.replace(stiffness_options=opts, **({"torque_Nm": args.torque} if args.torque is not None else {}))
-    st = case.stiffness()
+    if args.method == "fe":
+        import time
+
+        from ..gears.fe_stiffness import FeOptions, fe_mesh_stiffness
+
+        fe = FeOptions(**({"divisions": args.fe_divisions} if args.fe_divisions is not None else {}))
+        t0 = time.perf_counter()
+        st = fe_mesh_stiffness(case.pair, case.torque_Nm, case.stiffness_options, fe)
+        fe_record = {**fe.to_dict(), "seconds": time.perf_counter() - t0}
+    else:
+        if args.fe_divisions is not None:
+            raise InputError("--fe-divisions", "applies only with --method fe")
+        st = case.stiffness()
     out = st.to_dict()
+    if args.method == "fe":
+        out["fe"] = fe_record
     out["preset"] = case.name
     out["geometry"] = case.pair.summary()
     from ..gears.zones import contact_zones, loaded_pairs, relief_marks
@@ -79,7 +98,7 @@ def run(args) -> int:
                ("--json", args.json, lambda p: write_json(p, out))])
     if args.paper_table:
         print(f"wrote {args.paper_table}")
-    print(f"{case.name}: T = {st.torque_Nm:g} N m, k_mean = {st.k_mean:.4g} N/m (min {st.k_min:.4g}, max "
+    print(f"{case.name} [{st.method}]: T = {st.torque_Nm:g} N m, k_mean = {st.k_mean:.4g} N/m (min {st.k_min:.4g}, max "
           f"{st.k_max:.4g}, pp {st.k_pp:.4g}), STE_pp = {st.ste_pp * 1e6:.3g} um, omega_n = {st.omega_n:.4g} rad/s "
           f"(pitch-diameter convention {st.omega_n_pitch:.4g}), eps_alpha = {st.contact_ratio:.4f}, "
           f"psi = {st.backside_phase:.4f} rad, ISO 6336 c_gamma_alpha*b = {st.iso6336_c_gamma:.4g} N/m")

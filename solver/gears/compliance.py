@@ -185,25 +185,36 @@ def pair_compliance(pair: GearPair, s_m: np.ndarray, *, contact: str = "weber", 
             raise InputError("bore_diameter_m", "makes the body torsion exceed Sainsot's body compliance; use "
                              "stiffness.body_torsion = \"per_pair\"")
     linear = t1.tooth + t2.tooth + body
-    # contact: Weber/Banaschek with the Hertz half-width a = sqrt(4 F R*/(π b E*)), 1/E* = Σ (1 − ν²)/E
-    inv_estar = (1 - p.poisson_ratio**2) / p.youngs_modulus_Pa + (1 - g.poisson_ratio**2) / g.youngs_modulus_Pa
-    if contact == "hertz":
-        k_h = math.pi * b / (2.0 * inv_estar)  # = π E b /(4(1 − ν²)) for equal materials
-        log_const, slope = linear + 1.0 / k_h, 0.0
-    else:
-        rho1, rho2 = np.maximum(s, 1e-6), np.maximum(length - s, 1e-6)
-        r_star = rho1 * rho2 / (rho1 + rho2)
-        c1 = 2 * (1 - p.poisson_ratio**2) / (math.pi * p.youngs_modulus_Pa * b)
-        c2 = 2 * (1 - g.poisson_ratio**2) / (math.pi * g.youngs_modulus_Pa * b)
-        ln_a0 = 0.5 * np.log(4.0 * r_star * inv_estar / (math.pi * b))  # ln a = ln_a0 + ½ ln F
-        nu1, nu2 = p.poisson_ratio, g.poisson_ratio
-        const = (c1 * (np.log(2 * t1.centre_distance) - ln_a0 - nu1 / (2 * (1 - nu1)))
-                 + c2 * (np.log(2 * t2.centre_distance) - ln_a0 - nu2 / (2 * (1 - nu2))))
-        log_const, slope = linear + const, 0.5 * (c1 + c2)
+    const, slope, a2 = contact_terms(pair, s, t1.centre_distance, t2.centre_distance, contact)
+    log_const = linear + const
     parts = {"bending": t1.bending + t2.bending, "shear": t1.shear + t2.shear, "axial": t1.axial + t2.axial,
              "body": t1.body + t2.body, "torsion_removed": lam_t if body_torsion == "coupled" else 0.0}
-    rho1, rho2 = np.maximum(s, 1e-6), np.maximum(length - s, 1e-6)
-    a2 = 4.0 * (rho1 * rho2 / (rho1 + rho2)) * inv_estar / (math.pi * b)
     return PairCompliance(s_m=s, linear=linear, log_const=log_const, log_slope=slope, parts=parts,
                           half_width_coeff=a2, centre_distance_min=np.minimum(t1.centre_distance, t2.centre_distance))
 
+
+def contact_terms(pair: GearPair, s: np.ndarray, h1: np.ndarray, h2: np.ndarray,
+                  contact: str = "weber") -> tuple[np.ndarray, float, np.ndarray]:
+    """The contact part of d(F) = F(Λ − c ln F): (Λ_contact, c, a²/F) at path positions s (m).
+
+    weber: Weber/Banaschek with the Hertz half-width a = sqrt(4 F R*/(π b E*)), 1/E* = Σ (1 − ν²)/E, h1/h2 the
+    distances from the contact point to each tooth's centre line along the load (the depth the approach is
+    measured to); hertz: the constant line stiffness πb/(2/E*) (c = 0, no reference depth).
+    """
+    p, g = pair.pinion, pair.gear
+    b = min(p.face_width_m, g.face_width_m)
+    length = pair.line_of_action_m
+    inv_estar = (1 - p.poisson_ratio**2) / p.youngs_modulus_Pa + (1 - g.poisson_ratio**2) / g.youngs_modulus_Pa
+    rho1, rho2 = np.maximum(s, 1e-6), np.maximum(length - s, 1e-6)
+    r_star = rho1 * rho2 / (rho1 + rho2)
+    a2 = 4.0 * r_star * inv_estar / (math.pi * b)
+    if contact == "hertz":
+        k_h = math.pi * b / (2.0 * inv_estar)  # = π E b /(4(1 − ν²)) for equal materials
+        return np.full_like(np.asarray(s, dtype=float), 1.0 / k_h), 0.0, a2
+    c1 = 2 * (1 - p.poisson_ratio**2) / (math.pi * p.youngs_modulus_Pa * b)
+    c2 = 2 * (1 - g.poisson_ratio**2) / (math.pi * g.youngs_modulus_Pa * b)
+    ln_a0 = 0.5 * np.log(a2)  # ln a = ln_a0 + ½ ln F
+    nu1, nu2 = p.poisson_ratio, g.poisson_ratio
+    const = (c1 * (np.log(2 * h1) - ln_a0 - nu1 / (2 * (1 - nu1)))
+             + c2 * (np.log(2 * h2) - ln_a0 - nu2 / (2 * (1 - nu2))))
+    return const, 0.5 * (c1 + c2), a2

@@ -252,6 +252,13 @@ def mesh_stiffness(pair: GearPair, torque_Nm: float, options: StiffnessOptions |
     table = _table(pair, opt)
     force = torque / pair.pinion.base_radius_m
     ste, fj = solve(table, force)
+    return stiffness_result(pair, torque, opt, table.mesh_position, table.s_m, ste, fj, method="pe")
+
+
+def stiffness_result(pair: GearPair, torque_Nm: float, opt: StiffnessOptions, mesh_position: np.ndarray,
+                     s_m: np.ndarray, ste: np.ndarray, pair_force_N: np.ndarray, *, method: str) -> MeshStiffness:
+    """The MeshStiffness record of an LTCA solution (STE and pair loads at the mesh positions)."""
+    force = torque_Nm / pair.pinion.base_radius_m
     k = force / ste
     k0, harm = fourier(k, opt.n_harmonics)
     psi, psi_rms = backside_phase(pair, k)
@@ -259,8 +266,9 @@ def mesh_stiffness(pair: GearPair, torque_Nm: float, options: StiffnessOptions |
     m_e = equivalent_mass(2 * p.base_radius_m, 2 * g.base_radius_m, p.inertia_kg_m2, g.inertia_kg_m2)
     m_e_pitch = equivalent_mass(2 * p.reference_radius_m, 2 * g.reference_radius_m, p.inertia_kg_m2, g.inertia_kg_m2)
     return MeshStiffness(
-        mesh_position=table.mesh_position, k=k, ste=ste, load_share=fj / force, pair_position_m=table.s_m,
-        force_N=force, torque_Nm=torque, harmonics=harm, backside_phase=psi, backside_fit_rms=psi_rms,
+        mesh_position=mesh_position, k=k, ste=ste, load_share=pair_force_N / force, pair_position_m=s_m,
+        force_N=force, torque_Nm=torque_Nm, harmonics=harm, backside_phase=psi, backside_fit_rms=psi_rms,
         coast_k=coast_stiffness(pair, k),
         contact_ratio=pair.contact_ratio, omega_n=math.sqrt(k0 / m_e), omega_n_pitch=math.sqrt(k0 / m_e_pitch),
-        iso6336_c_gamma=iso6336_c_gamma(pair, torque), options=opt, iso6336_warnings=iso6336_validity(pair))
+        iso6336_c_gamma=iso6336_c_gamma(pair, torque_Nm), options=opt, iso6336_warnings=iso6336_validity(pair),
+        method=method)
