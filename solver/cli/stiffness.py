@@ -27,6 +27,9 @@ def add_arguments(p):
                    "gear (plane strain, bore clamped) with Weber's contact and the same LTCA (solver/gears/fe_stiffness.py)")
     p.add_argument("--fe-divisions", type=int, default=None, metavar="N",
                    help="FE boundary spacing module/N on the loaded teeth (default 12; 6 is coarse, 24 fine)")
+    p.add_argument("--fe-table", metavar="MD", nargs="?", const="docs/stiffness-fe-table.md",
+                   help="regenerate the PE / FE / paper comparison and the FE mesh convergence (minutes; default "
+                   "docs/stiffness-fe-table.md), then exit")
     p.add_argument("--paper-table", metavar="MD", nargs="?", const="docs/stiffness-table.md",
                    help="regenerate the comparison with the paper's figures (default docs/stiffness-table.md)")
 
@@ -41,7 +44,14 @@ def run(args) -> int:
     from ..fileio import write_atomic, write_json
     from .outputs import check_outputs, write_all
 
-    check_outputs([("--paper-table", args.paper_table), ("--json", args.json)])
+    check_outputs([("--paper-table", args.paper_table), ("--json", args.json), ("--fe-table", args.fe_table)])
+    if args.fe_table:
+        from ..gears.fe_table import fe_table_markdown
+
+        text = fe_table_markdown()
+        write_all([("--fe-table", args.fe_table, lambda p: write_atomic(p, text))])
+        print(f"wrote {args.fe_table}")
+        return 0
 
     if args.paper_table:
         from ..gears.paper_table import paper_table_markdown

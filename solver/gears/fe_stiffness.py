@@ -43,26 +43,32 @@ class FeOptions:
     divisions: boundary spacing on the loaded teeth h = module / divisions; the unloaded teeth and the bore get
         3h (at most module / 2), so the whole mesh refines with it.
     n_side: teeth each side of the loaded one meshed finely (their flank points give the coupling terms).
+    rim_coupling: the loaded teeth move each other through the rim and body (physical, default). False keeps only
+        each pair's own deflection (the PE method's picture with body_torsion = "per_pair"): a diagnosis of how
+        much of the FE result the coupling makes, not a model of a real gear.
     """
 
     divisions: int = 12
     n_side: int = 2
+    rim_coupling: bool = True
 
     def __post_init__(self):
         integer("fe.divisions", self.divisions, lo=4, hi=64)
         integer("fe.n_side", self.n_side, lo=2, hi=4)
+        if not isinstance(self.rim_coupling, bool):
+            raise InputError("fe.rim_coupling", f"must be true or false, got {self.rim_coupling!r}")
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 
 
 @lru_cache(maxsize=16)
-def _influences(pair: GearPair, plane_strain: bool, fe: FeOptions) -> tuple[GearInfluence, GearInfluence]:
+def _influences(pair: GearPair, plane_strain: bool, divisions: int, n_side: int) -> tuple[GearInfluence, GearInfluence]:
     b = min(pair.pinion.face_width_m, pair.gear.face_width_m)
     out = []
     for gear in (pair.pinion, pair.gear):
-        h = gear.module_m / fe.divisions
-        out.append(gear_influence(gear, b, h, plane_strain=plane_strain, n_side=fe.n_side,
+        h = gear.module_m / divisions
+        out.append(gear_influence(gear, b, h, plane_strain=plane_strain, n_side=n_side,
                                   coarse_m=min(3.0 * h, 0.5 * gear.module_m)))
     return out[0], out[1]
 
@@ -87,7 +93,7 @@ def fe_mesh_stiffness(pair: GearPair, torque_Nm: float, options: StiffnessOption
         raise InputError("stiffness.contact", "must be \"weber\" for the FE method: the FE gives the displacement "
                          "at Weber's reference depth, and only Weber's law says how the flank moves against it")
     base = _table(pair, opt)  # positions, separations and the contact-law validity data (geometry only)
-    inf1, inf2 = _influences(pair, opt.plane_strain, fe)
+    inf1, inf2 = _influences(pair, opt.plane_strain, fe.divisions, fe.n_side)
     s = np.clip(base.s_m, pair.path_start_m, pair.path_end_m)
     rho1, rho2 = s, pair.line_of_action_m - s
     self_c = np.interp(rho1, inf1.roll_m, inf1.self_m_per_N) + np.interp(rho2, inf2.roll_m, inf2.self_m_per_N)
@@ -102,7 +108,7 @@ def fe_mesh_stiffness(pair: GearPair, torque_Nm: float, options: StiffnessOption
     for j in range(n_pairs):
         for i in range(n_pairs):
             m = j - i
-            if m == 0 or abs(m) > fe.n_side:
+            if m == 0 or abs(m) > fe.n_side or not fe.rim_coupling:
                 continue
             coupling[:, j, i] = (_bilinear(inf1.roll_m, inf1.cross_m_per_N[m], rho1[:, i], rho1[:, j])
                                  + _bilinear(inf2.roll_m, inf2.cross_m_per_N[-m], rho2[:, i], rho2[:, j]))
