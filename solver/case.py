@@ -111,9 +111,10 @@ class Case:
             return self.error_table, 1
         return _generated(self.pair, self.tolerance, self.seed, self.n_error_harmonics)
 
-    def to_model(self) -> Model:
-        """The dimensionless model of the solver core (Eq. 1-8)."""
-        st = self.stiffness()
+    def to_model(self, stiffness: MeshStiffness | None = None) -> Model:
+        """The dimensionless model of the solver core (Eq. 1-8); `stiffness` replaces self.stiffness() (e.g. the
+        finite-element method's result for the same pair and torque)."""
+        st = stiffness or self.stiffness()
         err, n_e = self.error_harmonics()
         two_b = self.pair.backlash_loa_m
         psi = st.backside_phase if self.backside_phase_rad is None else self.backside_phase_rad
