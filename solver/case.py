@@ -8,6 +8,7 @@ The TOML schema (presets/README.md) is `Case.from_dict` / `Case.to_dict`; `to_to
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -19,6 +20,10 @@ from .model import Model, from_physical
 from .validation import InputError, in_range, integer, no_unknown_keys, real
 
 ERROR_SOURCES = ("table", "generated")
+# Which mesh position the phases of an error table are referred to (u = 0 of Eq. 9's time): spurdyn's stiffness
+# origin (a pinion flank crosses T1), the start of contact A (where a tooth pair's combined error begins), or the
+# pitch point. The paper does not state the origin of Table 3/4's phases against its stiffness's.
+TABLE_ORIGINS = ("stiffness_origin", "start_of_contact", "pitch_point")
 GEAR_FIELDS = {f.name for f in dataclasses.fields(Gear)} - {"relief"}
 
 
@@ -41,6 +46,7 @@ class Case:
     errors_enabled: bool = True
     error_source: str = "table"  # "table": error_table; "generated": solver.manufacturing.generate from tolerance + seed
     error_table: tuple[tuple[float, float], ...] = ()  # (E_j/2b, γ_j rad), mesh harmonics (Tables 3, 4)
+    error_table_origin: str = "stiffness_origin"  # TABLE_ORIGINS: the time origin of error_table's phases
     tolerance: tuple[GearTolerance, GearTolerance] | None = None  # (pinion, gear) K-chart allowances
     seed: int = 0  # of the generated errors
     n_error_harmonics: int = 4  # mesh harmonics kept from the generated errors (the paper: 4)
@@ -74,6 +80,8 @@ class Case:
             table.append((in_range(f"errors.table[{i}] amplitude", row[0], lo=0.0, hi=100.0),
                           real(f"errors.table[{i}] phase", row[1])))
         set_("error_table", tuple(table))
+        if self.error_table_origin not in TABLE_ORIGINS:
+            raise InputError("errors.table_origin", f"must be one of {TABLE_ORIGINS}, got {self.error_table_origin!r}")
         if self.tolerance is not None:
             tol = tuple(self.tolerance)
             if len(tol) != 2 or not all(isinstance(t, GearTolerance) for t in tol):
@@ -108,7 +116,7 @@ class Case:
         if not self.errors_enabled:
             return (), 1
         if self.error_source == "table":
-            return self.error_table, 1
+            return table_on_stiffness_origin(self.pair, self.error_table, self.error_table_origin), 1
         return _generated(self.pair, self.tolerance, self.seed, self.n_error_harmonics)
 
     def to_model(self, stiffness: MeshStiffness | None = None) -> Model:
@@ -168,7 +176,9 @@ class Case:
             "pinion": gear_dict(self.pair.pinion, tol[0]), "gear": gear_dict(self.pair.gear, tol[1]),
             "errors": {"enabled": self.errors_enabled, "source": self.error_source,
                        "table": [list(r) for r in self.error_table], "seed": self.seed,
-                       "n_harmonics": self.n_error_harmonics},
+                       "n_harmonics": self.n_error_harmonics,
+                       **({"table_origin": self.error_table_origin}
+                          if self.error_table_origin != "stiffness_origin" else {})},
             "stiffness": self.stiffness_options.to_dict(),
         }
 
@@ -233,15 +243,32 @@ class Case:
         except InputError as err:
             raise _prefixed("pair", err) if err.field in ("centre_distance_m", "backlash_m") else err from None
         er = _table(d, "errors") if "errors" in d else {}
-        no_unknown_keys("errors", er, {"enabled", "source", "table", "seed", "n_harmonics"})
+        no_unknown_keys("errors", er, {"enabled", "source", "table", "table_origin", "seed", "n_harmonics"})
         st = _table(d, "stiffness") if "stiffness" in d else {}
         return cls(name=d["name"], description=d.get("description", ""), pair=pair, torque_Nm=op["torque_Nm"],
                    damping_ratio=op["damping_ratio"], errors_enabled=er.get("enabled", True),
                    error_source=er.get("source", "table"), error_table=er.get("table", ()),
+                   error_table_origin=er.get("table_origin", "stiffness_origin"),
                    tolerance=tuple(tols) if tols else None, seed=er.get("seed", 0),
                    n_error_harmonics=er.get("n_harmonics", 4),
                    smoothing_alpha_per_m=op.get("smoothing_alpha_per_m"),
                    stiffness_options=StiffnessOptions.from_dict(st), backside_phase_rad=op.get("backside_phase_rad"))
+
+
+def table_origin_cycles(pair: GearPair, origin: str) -> float:
+    """u_0: the mesh position (cycles, spurdyn's stiffness origin u = 0 when a pinion flank crosses T1) of `origin`."""
+    if origin == "start_of_contact":
+        return (pair.path_start_m / pair.base_pitch_m) % 1.0
+    if origin == "pitch_point":
+        return (pair.pitch_point_m / pair.base_pitch_m) % 1.0
+    return 0.0
+
+
+def table_on_stiffness_origin(pair: GearPair, table, origin: str):
+    """An error table whose time starts at mesh position u_0, re-referred to u = 0:
+    Σ E_j cos(2πj(u − u_0) − γ_j) = Σ E_j cos(2πju − (γ_j + 2πj u_0))."""
+    u0 = table_origin_cycles(pair, origin)
+    return tuple((e, g + 2.0 * math.pi * (j + 1) * u0) for j, (e, g) in enumerate(table))
 
 
 def _table(d: dict, key: str, *, prefix: str = "") -> dict:

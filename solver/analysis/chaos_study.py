@@ -10,10 +10,12 @@ fitted):
 - stiffness: the harmonics of k(θ) from the potential-energy method ("pe") or the finite-element one ("fe").
 - error_sign: e(t) of Eq. (9) with Table 4's phases "as_printed", "reversed" (e → −e: a lack of material read
   with the other sign) or "conjugate" (cos(jΩτ + γ_j): the other sign convention of the DFT's phase).
-- phase_origin: the time origin of the stiffness harmonics against the error's: spurdyn's "flank_at_T1" (u = 0 when
-  a pinion flank crosses T1) or "pitch_point" (u = 0 when a pair passes the pitch point). The paper's origin of its
-  Calyx DFT is not stated; Table 4's phases then sit on a different time origin. stiffness_shift_cycles moves
-  the stiffness origin further by a fraction of a mesh cycle (the scan over the unknown relative origin).
+- phase_origin: which mesh position Table 4's phases are referred to (Case.error_table_origin): spurdyn's
+  stiffness origin "stiffness_origin" (u = 0 when a pinion flank crosses T1, a point off the path of contact),
+  "start_of_contact" (A, where a tooth pair's combined error begins: the paper builds e(t) pair by pair from the
+  first contact) or "pitch_point". The paper states the origin neither of its Calyx DFT nor of Table 4.
+- stiffness_shift_cycles: the stiffness origin moved by a fraction of a mesh cycle (the scan over the unknown
+  relative origin of the two series).
 - damping_factor: ζ times this (the paper states ζ = 0.01 for Table 1; 0.5 shows how close chaos is).
 - speed_convention: Ω taken as spurdyn's (Eq. 2, base diameters) or as the paper's figures' (pitch diameters:
   Ω_paper = 1.7021 is Ω = 1.7021·ω_n,pitch/ω_n in spurdyn's convention, docs/stiffness.md). Only the speed checked
@@ -40,7 +42,7 @@ class Reading:
     psi: str = "derived"  # "derived" | "printed"
     stiffness: str = "pe"  # "pe" | "fe"
     error_sign: str = "as_printed"  # "as_printed" | "reversed"
-    phase_origin: str = "flank_at_T1"  # "flank_at_T1" | "pitch_point"
+    phase_origin: str = "stiffness_origin"  # case.TABLE_ORIGINS
     damping_factor: float = 1.0
     stiffness_shift_cycles: float = 0.0  # added to the stiffness time origin (cycles)
 
@@ -52,7 +54,8 @@ class Reading:
 
 
 READINGS = (Reading(), Reading(psi="printed"), Reading(stiffness="fe"), Reading(error_sign="reversed"),
-            Reading(phase_origin="pitch_point"), Reading(damping_factor=0.5),
+            Reading(phase_origin="pitch_point"), Reading(phase_origin="start_of_contact"),
+            Reading(phase_origin="start_of_contact", psi="printed", stiffness="fe"), Reading(damping_factor=0.5),
             Reading(psi="printed", stiffness="fe"), Reading(psi="printed", stiffness="fe", error_sign="reversed"),
             Reading(psi="printed", stiffness="fe", phase_origin="pitch_point"), Reading(error_sign="conjugate"))
 # the unknown relative time origin of stiffness and error, scanned in eighths of a mesh cycle (with errors only:
@@ -64,7 +67,7 @@ def reading_model(reading: Reading, case=None):
     """The Model of the preset under `reading` (with the Table 4 errors; .without_errors() for the other)."""
     from ..case_io import load_case
 
-    case = case or load_case(PRESET)
+    case = (case or load_case(PRESET)).replace(error_table_origin=reading.phase_origin)
     if reading.stiffness == "fe":
         from ..gears.fe_stiffness import fe_mesh_stiffness
 
@@ -83,10 +86,6 @@ def reading_model(reading: Reading, case=None):
     elif reading.error_sign != "as_printed":
         raise ValueError(f"error_sign reading {reading.error_sign!r}")
     u0 = reading.stiffness_shift_cycles
-    if reading.phase_origin == "pitch_point":
-        u0 += (case.pair.pitch_point_m / case.pair.base_pitch_m) % 1.0
-    elif reading.phase_origin != "flank_at_T1":
-        raise ValueError(f"phase_origin reading {reading.phase_origin!r}")
     if u0 != 0.0:
         # k(u + u0) = k0 + Σ k_i cos(2π i u − (φ_i − 2π i u0))
         changes["stiffness"] = tuple((k, phi - 2 * math.pi * (i + 1) * u0) for i, (k, phi) in enumerate(model.stiffness))
@@ -137,7 +136,7 @@ def run_study(points: int = 200, periods: int = 500, workers: int = 2, readings=
         model = reading_model(r, case)
         for errors in (True, False):
             # without errors the sign and origin of the error do not exist: the default-reading run stands for them
-            if not errors and (r.error_sign != "as_printed" or r.phase_origin != "flank_at_T1"
+            if not errors and (r.error_sign != "as_printed" or r.phase_origin != "stiffness_origin"
                                or r.stiffness_shift_cycles != 0.0):
                 continue
             m = model if errors else model.without_errors()
