@@ -39,3 +39,31 @@ def check_point_budget(model, speed: float) -> None:
     advice = "switch it off or raise the speed" if model.smoothing is not None else "raise the speed"
     raise InputError(field, f"at Ω = {speed:g} needs about {need / 1e9:.1f} GB for its record, at most "
                             f"{RECORD_BUDGET_BYTES / 1e9:.0f} GB per dashboard solve: {advice}")
+
+
+# A dense section integrates SECTION_POINTS mesh periods in one job of the sweep lane. Measured here (2 cores,
+# load 10-13, /tmp script timing dashboard.jobs.section): 5000 periods of cnh-28-43 at Ω = 1.7 (1.9e6 RK4
+# sub-steps) in 0.1 s, 5e-8 s a sub-step; with the tanh smoothing 3.3e-7 s a sub-step and 2.3e9 sub-steps, about
+# 13 min. The bound keeps the slower rate under ~15 s, far inside the lane's 120 s time limit: a job past it is
+# refused, naming what to change, instead of killed at the limit.
+SECTION_STEP_BUDGET = 40_000_000
+SECTION_FIELD = "Dense Poincaré section"
+
+
+def section_steps(model, speed: float, points: int) -> int:
+    """RK4 sub-steps a dense section of ``points`` mesh periods at ``speed`` takes."""
+    from solver.options import DEFAULT_OPTIONS, steps_per_period
+
+    o = DEFAULT_OPTIONS
+    return int(steps_per_period(model, speed, o)[0]) * o.substeps * int(points)
+
+
+def check_section_budget(model, speed: float, points: int) -> None:
+    """InputError naming the section when it would take more than SECTION_STEP_BUDGET sub-steps."""
+    need = section_steps(model, speed, points)
+    if need <= SECTION_STEP_BUDGET:
+        return
+    why = " (the tanh smoothing needs a very fine step)" if model.smoothing is not None else ""
+    advice = "switch the smoothing off" if model.smoothing is not None else "raise the speed"
+    raise InputError(SECTION_FIELD, f"at Ω = {speed:g} needs about {need:.2g} integration steps{why}, at most "
+                                    f"{SECTION_STEP_BUDGET:.2g} per dashboard job: {advice}")

@@ -152,8 +152,10 @@ def error_rms(model: Model) -> float:
 def section(req, ctx=None):
     """A dense Poincaré section (dashboard.chaos.SectionRequest) with progress, cancellable."""
     from .chaos import dense_section
+    from .job_budget import check_section_budget
 
     model, _ = model_of(req.spec)
+    check_section_budget(model, float(req.speed), int(req.points))  # refused before it runs (job_budget.py)
     return dense_section(model, req, ctx)
 
 

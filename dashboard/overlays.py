@@ -61,3 +61,23 @@ def separate_branches(fig):
     ids = {id(t) for t in back}
     fig.data = back + [t for t in fig.data if id(t) not in ids]  # drawn first: underneath
     return fig
+
+
+def section_on_phase(fig, section):
+    """A dense Poincaré section (dashboard.chaos.SectionResult) on the phase portrait: every point (a few thousand:
+    the cloud is the result, so it is not cut to the figures' marker budget), small, under the trajectory's own
+    Poincaré points; both axes widened to hold it."""
+    x, dx = np.asarray(section.x_bar, float), np.asarray(section.dx_bar, float)
+    ok = np.isfinite(x) & np.isfinite(dx)
+    x, dx = x[ok], dx[ok]
+    if not x.size:
+        return fig
+    trace = F._scatter(x, dx, mode="markers", name=f"dense Poincaré section ({x.size} mesh periods)",
+                       marker=dict(color="#7b2fbe", size=2.5, opacity=0.6),
+                       hovertemplate="section point<br>x̄ = %{x:.4f} × 2b<br>x̄′ = %{y:.4f}<extra></extra>")
+    fig.data.insert(1, trace)  # over the trajectory, under the record's own Poincaré points
+    for axis, v in (("xaxis", x), ("yaxis", dx)):
+        r = fig.layout.get(axis, {}).get("range")
+        if r is not None:
+            fig.update_layout(**{axis: dict(range=[min(r[0], float(v.min())), max(r[1], float(v.max()))])})
+    return fig

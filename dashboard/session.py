@@ -34,6 +34,7 @@ from .params import BY_KEY, SETTINGS
 from .scene3d import GearScene
 from .session_refusals import PICKER_FIELD, Refusals
 from .session_results import ResultViews
+from .session_section import SectionJobs
 from .settings import CUSTOM, case_from_settings, iso_tolerance_um, matching_grade, new_seed, settings_from_case
 from .state import Inbox, SessionState
 from .warmup_status import WarmupStatus
@@ -91,7 +92,8 @@ class Session:
         self.controls = ControlsPanel(gui, presets=library.names(), settings=settings, on_change=self._user_change)
         self.controls.grade.value = matching_grade(base.pair, settings.tolerance_um)
         self.exports = ExportsPanel(gui, on_export=lambda kind, client: self.inbox.post(self._export, kind, client))
-        self.plots = PlotsPanel(gui, speed=settings.speed, on_goto_speed=self._user_goto_speed)
+        self.plots = PlotsPanel(gui, speed=settings.speed, on_goto_speed=self._user_goto_speed,
+                                on_section=self._user_section)
         self.gears = gears if gears is not None else GearScene(scene, atomic=atomic)
         self.gears.animate = animation
         self.controls.widgets["animate"].value = animation
@@ -101,6 +103,9 @@ class Session:
         self.results = ResultViews(state=self.state, status=self.status, plots=self.plots, controls=self.controls,
                                    gears=self.gears, flush=self._flush, warmup_done=self._warmup_done,
                                    request_point=self._request_point)
+        self.results.section = SectionJobs(state=self.state, status=self.status, controls=self.plots.section,
+                                           lane=self.lanes.sweep, redraw=self.results.draw_point,
+                                           request_sweep=self._request_sweep)
         self.gears.start()
         self.inbox.post(self._start)
 
@@ -117,9 +122,10 @@ class Session:
         return [h._impl.uuid for h in self.exports.handles() + [self.controls.reset_view]]
 
     # --- from other threads: each posts to the inbox ---
-    def report_input_error(self, reason: str) -> None:
-        """A refused value (by the guard, a range check, a preset file): shown until the inputs change."""
-        self.inbox.post(self.refusals.report, reason)
+    def report_input_error(self, reason: str, handle=None) -> None:
+        """A refused value (by the guard, a range check, a preset file): shown until the inputs change; at the
+        field of ``handle`` (the widget the guard refused a value for) too."""
+        self.inbox.post(self.refusals.report_widget, reason, handle)
 
     def apply_settings(self, settings) -> None:
         """Show and solve saved settings (a restart with --state-file)."""
@@ -135,6 +141,11 @@ class Session:
             return
         if self._allowed(client):
             self.inbox.post(self._apply_change, kind)
+
+    def _user_section(self, action: str, client) -> None:
+        if self._allowed(client):
+            jobs = self.results.section
+            self.inbox.post(jobs.run if action == "run" else jobs.cancel)
 
     def _user_goto_speed(self, speed, client) -> None:
         if self._allowed(client):
@@ -276,6 +287,7 @@ class Session:
         # "start from" a branch: its settled state at the nearest swept speed, if the sweep is of this case
         runs = st.sweep_runs if st.sweep_case == st.case else []
         init, st.start_note = attractors.start_state(runs, s.start_from, s.speed)
+        self.results.section.point_requested(st.case, s.speed)
         gen = self.lanes.point.submit("dashboard.jobs:point", PointRequest(st.case, s.speed, init),
                                       key=("point", st.case, s.speed, init))
         st.point_case = st.case

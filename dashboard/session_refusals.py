@@ -34,6 +34,18 @@ class Refusals:
         st.inputs_at_error = c.raw_values()  # after the snap back: the line stays until the inputs change
         self.status.set(input_error=reason)
 
+    def report_widget(self, reason: str, handle=None) -> None:
+        """A value the wire guard refused before viser applied it ("12.5" for a whole number): at its field too,
+        named as the messages name it ("Points" is "Sweep points" outside its folder)."""
+        key = next((k for k, h in self.controls.widgets.items() if h is handle), None) if handle is not None else None
+        if key is None:
+            self.report(reason)
+            return
+        p = BY_KEY[key]
+        if p.field != p.label and reason.startswith(p.label + " "):
+            reason = p.field + reason[len(p.label):]
+        self.report(reason, p.field)
+
     def clear(self) -> None:
         """A new request: the solver's last error is over; a refused input only once the inputs differ."""
         self.status.line.set(error="")

@@ -10,6 +10,7 @@ from __future__ import annotations
 import time
 
 from . import attractors
+from .chaos import chaos_badge
 from .panels.info import error_source_text, pair_text, rpm_text
 from .worker import Event
 
@@ -21,6 +22,7 @@ class ResultViews:
     def __init__(self, *, state, status, plots, controls, gears, flush, warmup_done, request_point):
         self.state, self.status, self.plots, self.controls, self.gears = state, status, plots, controls, gears
         self._flush, self._warmup_done, self._request_point = flush, warmup_done, request_point
+        self.section = None  # the session's SectionJobs: its events come on the sweep lane, its result is drawn here
 
     def submitted(self, gen: int, what: str) -> None:
         """A point request went out: its time and description, for the status line of its answer."""
@@ -60,6 +62,9 @@ class ResultViews:
         status.show()
 
     def on_sweep_event(self, ev: Event) -> None:
+        if self.section is not None and self.section.owns(ev):  # a dense section shares the sweep lane
+            self.section.on_event(ev)
+            return
         if ev.stale and ev.kind != "restarted":
             return
         st, status = self.state, self.status
@@ -112,7 +117,8 @@ class ResultViews:
         note = attractors.comparison(res.response, self.matching_runs(), st.settings.start_from)
         self.plots.draw_point(res.response, show_x=bool(c.value("show_x")), show_error=bool(c.value("show_error")),
                               show_contact=bool(c.value("show_contact")), flush=self._flush,
-                              notes=[n for n in (st.start_note, note) if n])
+                              notes=[n for n in (st.start_note, note) if n], badge=chaos_badge(res),
+                              section=self.section.for_point(res) if self.section is not None else None)
         self.gears.set_response(res.response)  # the 3D view follows the orbit the chosen start settled on
         if st.marker_dirty or self.matching_runs():
             st.marker_dirty = False

@@ -28,11 +28,11 @@ def guess(loop, url, key, source_ip=None) -> str:
             role = [x for x in c.components.values() if x.type == "GuiMarkdownMessage" and "Viewing" in x.text]
             await c.set_value(c.find(bench_load.KEY_LABEL).uuid, key)
             await c.click(c.find(bench_load.UNLOCK_LABEL).uuid)
-            answered = lambda: any(("⛔" in x.text or "have control" in x.text) for x in c.components.values()
+            answered = lambda: any(("Not accepted" in x.text or "have control" in x.text) for x in c.components.values()
                                    if x.type == "GuiMarkdownMessage")
             await vc.wait_until(answered, 20)
             texts = [x.text for x in c.components.values() if x.type == "GuiMarkdownMessage"
-                     and ("⛔" in x.text or "have control" in x.text)]
+                     and ("Not accepted" in x.text or "have control" in x.text)]
             return texts[0] if texts else (role[0].text if role else "")
         finally:
             await c.close()

@@ -75,6 +75,16 @@ def test_non_whole_points_are_refused_not_truncated(make):
     assert points.value == 120
 
 
+def test_a_value_the_wire_guard_refuses_is_marked_at_its_field(make):
+    s, gui, _, _, _ = make()
+    points = gui.input("Points")
+    # what dashboard/classroom/guard.bad_value says of the browser's 12.5 before viser applies it
+    s.report_input_error("Points must be a whole number, got 12.5", points)
+    settle(s)
+    assert "Refused: Sweep points must be a whole number, got 12.5" in status(gui)
+    assert points._impl.uuid in s.marks.marked and points.value == 120
+
+
 def test_the_error_source_is_an_explicit_choice_and_the_table_locks_the_tolerance(make):
     s, gui, pl, _, _ = make()
     source, tol = gui.input("Error source"), gui.input("Involute tolerance (µm)")

@@ -82,7 +82,7 @@ class SharedRoom:
         server.on_client_disconnect(self._disconnect)
 
     def _rejected(self, client_id, handle, value, reason) -> None:
-        self.session.report_input_error(reason)
+        self.session.report_input_error(reason, handle)
 
     # --- connections ---
     def _connect(self, client) -> None:
@@ -157,7 +157,7 @@ class _Panel:
         # on success the lock's listener calls show_role()
 
     def _say(self, message: str, prefix: str = "**Viewing** · ") -> None:
-        self.role.content = f"{prefix}⛔ {plain(message)}"  # data, never markdown (see plain_text.py)
+        self.role.content = f"{prefix}Not accepted: {plain(message)}"  # data, never markdown (see plain_text.py)
 
     def _handover(self, event) -> None:
         choice = str(self.viewers.value)
@@ -203,7 +203,7 @@ class PrivateRoom:
             _, exempt = _input_uuids(client.gui, session.exempt_uuids())
             GuiGuard(client._websock_connection, client.gui,
                      send=lambda cid, msg: client._websock_connection.queue_message(msg), exempt=exempt,
-                     on_rejected=lambda cid, h, v, reason: session.report_input_error(reason))
+                     on_rejected=lambda cid, h, v, reason: session.report_input_error(reason, h))
             return session
         return build
 

@@ -171,6 +171,12 @@ def mesh_cycles(resp) -> np.ndarray:
     return np.asarray(resp.tau) * float(resp.speed) / (2.0 * math.pi)
 
 
+def plotly_plain(text: str) -> str:
+    """``text`` shown as itself in a plotly title or annotation: plotly reads a subset of HTML there (tags,
+    entities), so ``& < >`` become entities."""
+    return str(text).replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+
+
 def _scatter(x, y, **kw) -> dict:
     return {"type": "scatter", "x": _f32(x), "y": _f32(y), **kw}
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from .base import (BACK, FORWARD, FREE, Fig, MAX_LINE_POINTS, MAX_MARKERS, mesh_cycles, minmax_downsample,
-                   period_text, _layout, _range, _scatter)
+                   period_text, plotly_plain, _layout, _range, _scatter)
 
 
 def time_history(resp, *, show_x: bool = False, show_error: bool = True, show_contact: bool = True,
@@ -90,9 +90,10 @@ def _hermite(x: np.ndarray, dx: np.ndarray, dtau: float, k: int):
     return np.append(xi.ravel(), x[-1]), np.append(dxi.ravel(), dx[-1])
 
 
-def phase_portrait(resp, *, cycles_shown: float = 60.0) -> Fig:
+def phase_portrait(resp, *, cycles_shown: float = 60.0, badge: str = "") -> Fig:
     """(x̄, x̄') with the Poincaré points (sampled once a mesh period) over it. A period-p orbit is drawn over p
-    cycles at ``PHASE_POINTS_PER_CYCLE`` (it repeats); a motion without a period over ``cycles_shown``."""
+    cycles at ``PHASE_POINTS_PER_CYCLE`` (it repeats); a motion without a period over ``cycles_shown``.
+    ``badge``: the λ₁ / K line (dashboard.chaos.chaos_badge), top right inside the plot, as plain text."""
     t = mesh_cycles(resp)
     period = int(getattr(resp, "period", None) or 0)
     cycles = min(float(period), cycles_shown) if period else cycles_shown
@@ -118,6 +119,10 @@ def phase_portrait(resp, *, cycles_shown: float = 60.0) -> Fig:
             yaxis="x̄′ = dx̄/dτ")
     fig.update_layout(xaxis=dict(range=_range(np.concatenate([x, px]))), yaxis=dict(range=_range(np.concatenate([dx, pdx]))))
     fig.update_layout(legend=dict(y=1.0))
+    if badge:
+        fig.add_annotation(text=plotly_plain(badge), x=0.99, y=0.99, xref="paper", yref="paper", xanchor="right",
+                           yanchor="top", showarrow=False, font=dict(size=10, color="#333"),
+                           bgcolor="rgba(255,255,255,0.85)", bordercolor="#bbb", borderwidth=1)
     return fig
 
 

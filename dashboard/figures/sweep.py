@@ -8,6 +8,12 @@ from .base import (BACK, BACKWARD, CHAOS, DRIVE, FORWARD, FREE, Fig, MAX_MARKERS
                    _scatter)
 
 
+# Plotly markup, not "ω_mesh": the title sat past the figure's bottom edge (its baseline 1 px below it) and the
+# expanded (modal) view clips there, so the underscores vanished. The axis now makes room for its title itself.
+OMEGA_TITLE = "Ω = ω<sub>mesh</sub> / ω<sub>n</sub>"
+_X_TITLE_ROOM = dict(xaxis=dict(automargin=True, title=dict(standoff=6)))
+
+
 def _sweep_style(result, reference: bool):
     color = FORWARD if str(result.direction).startswith("f") else BACKWARD
     return color, ("dot" if reference else "solid"), (0.55 if reference else 1.0)
@@ -41,7 +47,8 @@ def amplitude_frequency(sweeps, *, current_speed: float | None = None, refining:
                                      marker=dict(size=4)))
     _marker(fig, current_speed)
     _layout(fig, title="Amplitude–frequency" + (" (refining…)" if refining else ""),
-            xaxis="Ω = ω_mesh / ω_n", yaxis="max, min of x̄", legend_rows=2 if len(sweeps) > 2 else 1)
+            xaxis=OMEGA_TITLE, yaxis="max, min of x̄", legend_rows=2 if len(sweeps) > 2 else 1)
+    fig.update_layout(**_X_TITLE_ROOM)
     yr = _range(np.concatenate(ys), include=(0.5,)) if ys else None
     if yr:
         fig.update_layout(yaxis=dict(range=yr))
@@ -81,7 +88,8 @@ def bifurcation(sweeps, *, current_speed: float | None = None, refining: bool = 
                                        marker=dict(color=color, size=3.5, opacity=0.75, symbol=symbol)))
     _marker(fig, current_speed)
     _layout(fig, title="Bifurcation diagram (Poincaré points, by regime)" + (" (refining…)" if refining else ""),
-            xaxis="Ω = ω_mesh / ω_n", yaxis="x̄ at t = k·T_mesh", legend_rows=2)
+            xaxis=OMEGA_TITLE, yaxis="x̄ at t = k·T<sub>mesh</sub>", legend_rows=2)
+    fig.update_layout(**_X_TITLE_ROOM)
     yr = _range(np.concatenate(shown), include=(0.5,)) if shown else None
     if yr:
         fig.update_layout(yaxis=dict(range=yr))

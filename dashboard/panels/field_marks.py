@@ -50,9 +50,10 @@ class FieldMarks:
         for uuid, reason in self.marked.items():
             sel = f'[id="{uuid}"]'
             rules.append(f"{sel}, {sel} input {{ outline: 2px solid {RED}; outline-offset: 1px; border-radius: 4px; }}")
-            rules.append(f'label[for="{uuid}"] {{ color: {RED}; position: relative; overflow: visible; }}')
-            # out of the flow (absolute): the note must not move the rows under it
-            rules.append(f'label[for="{uuid}"]::after {{ content: {css_string("refused: " + reason)}; '
-                         f"position: absolute; left: 0; top: 100%; z-index: 10; width: 17em; font-size: 0.72em; "
-                         f"line-height: 1.2; white-space: normal; background: rgba(255,255,255,0.92); }}")
+            rules.append(f'label[for="{uuid}"] {{ color: {RED}; }}')
+            # The note goes in the flow under the field's row (the row's box holds the label's column and the
+            # input): positioned absolutely it covered the next row. The rows under it move down while it stands.
+            rules.append(f'div:has(> div > div > p > label[for="{uuid}"])::after {{ content: {css_string("refused: " + reason)}; '
+                         f"display: block; color: {RED}; font-size: 0.72em; line-height: 1.25; white-space: normal; "
+                         f"padding-top: 2px; }}")
         self.html.content = f"<style>{' '.join(rules)}</style>" if rules else ""

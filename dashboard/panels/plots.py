@@ -9,6 +9,7 @@ from __future__ import annotations
 from .. import contact_view, overlays
 from .. import figures as F
 from ..plain_text import plain_html
+from .section import SectionControls
 
 _PLOT_CONFIG = {"displayModeBar": False}
 NO_CHOICE = "—"
@@ -21,7 +22,7 @@ class PlotsPanel:
         on_goto_speed: ``on_goto_speed(speed, client)`` for a picker's choice (viser's callback threads).
     """
 
-    def __init__(self, gui, *, speed: float, on_goto_speed):
+    def __init__(self, gui, *, speed: float, on_goto_speed, on_section=None):
         self.on_goto_speed = on_goto_speed
         # one badge line above each plot ("updating…" / what it shows): a fixed line, so nothing moves
         self.badges: dict[str, list] = {"point": [], "sweep": []}
@@ -33,6 +34,7 @@ class PlotsPanel:
         with point.add_tab("Phase portrait"):
             self.badges["point"].append(gui.add_html(_badge(True)))
             self.phase = gui.add_plotly(F.empty("Phase portrait"), aspect=0.8, config=_PLOT_CONFIG)
+            self.section = SectionControls(gui, on_action=on_section or (lambda action, client: None))
         with point.add_tab("Spectrum"):
             self.badges["point"].append(gui.add_html(_badge(True)))
             self.spectrum = gui.add_plotly(F.empty("Spectrum"), aspect=0.62, config=_PLOT_CONFIG)
@@ -76,7 +78,7 @@ class PlotsPanel:
         return num, go, notable
 
     def handles(self) -> list:
-        return [h for picker in self.pickers for h in picker]
+        return [h for picker in self.pickers for h in picker] + self.section.handles()
 
     # --- drawing (the session's thread) ---
     def set_busy(self, lane: str, busy: bool, text: str = "") -> None:
@@ -87,14 +89,16 @@ class PlotsPanel:
                 h.content = content
 
     def draw_point(self, resp, *, show_x: bool = False, show_error: bool, show_contact: bool, flush,
-                   notes=()) -> None:
+                   notes=(), badge: str = "", section=None) -> None:
+        """``badge``: the λ₁ / K line for the phase portrait; ``section``: a dense Poincaré section of this point."""
         self.time.figure = F.time_history(resp, show_x=show_x, show_error=show_error, show_contact=show_contact)
         self.readout.content = _readout([contact_view.readout(resp, F.period_text(resp)), *notes])
         self.set_busy("point", False, f"Ω = {float(resp.speed):.3f}")
         # The time history goes out alone first: the browser redraws every mounted plot of a message window in
         # one go (hidden tabs included), so the others follow in the next window.
         flush()
-        self.phase.figure = F.phase_portrait(resp)
+        phase = F.phase_portrait(resp, badge=badge)
+        self.phase.figure = overlays.section_on_phase(phase, section) if section is not None else phase
         self.spectrum.figure = F.spectrum(resp)
 
     def draw_sweeps(self, runs, *, current_speed: float, refining: bool, point=None, point_label: str = "") -> None:
