@@ -124,20 +124,49 @@ def _sweep_pair(model, speeds, options=None):
 
 
 def _sweep_dict(sw, analysis=None) -> dict:
-    order = np.argsort(sw.speed)
-    d = {"speed": np.asarray(sw.speed)[order].tolist(), "max": _clean(np.asarray(sw.max)[order]),
-         "min": _clean(np.asarray(sw.min)[order]), "period": np.asarray(sw.period)[order].astype(int).tolist(),
-         "contact_fraction": np.asarray(sw.contact_fraction)[order].tolist()}
+    """A sweep as JSON. Speeds the model cannot stand behind (unbounded growth, beyond validity:
+    solver.analysis.validity) are not data: their max, min and Poincaré points are left out (null, empty), their
+    status and regime say what they are, and ``invalid_ranges`` names each range in plain words."""
     from solver.analysis.regimes import classify_sweep
+    from solver.analysis.validity import OK, spans
 
-    d["regime"] = [classify_sweep(np.asarray(sw.contact_fraction)[order])[i] for i in range(len(order))]
+    order = np.argsort(sw.speed)
+    status = [str(v) for v in np.asarray(_status(sw))[order]]
+    valid = np.array([v in DATA_STATUS for v in status], bool)
+    d = {"speed": np.asarray(sw.speed)[order].tolist(),
+         "max": _clean(np.where(valid, np.asarray(sw.max, float)[order], np.nan)),
+         "min": _clean(np.where(valid, np.asarray(sw.min, float)[order], np.nan)),
+         "period": np.asarray(sw.period)[order].astype(int).tolist(),
+         "contact_fraction": np.asarray(sw.contact_fraction)[order].tolist(), "status": status}
+    regime = classify_sweep(np.asarray(sw.contact_fraction)[order])
+    d["regime"] = [regime[i] if valid[i] else _invalid_kind(status[i]) for i in range(len(order))]
     pts = np.asarray(sw.poincare, float)[order]
-    d["poincare"] = [[float(v) for v in row if np.isfinite(v)] for row in pts]
+    d["poincare"] = [[float(v) for v in row if np.isfinite(v)] if ok else [] for row, ok in zip(pts, valid)]
+    d["invalid_ranges"] = [sp.to_dict() for sp in spans(d["speed"], [OK if ok else _invalid_kind(st)
+                                                                     for ok, st in zip(valid, status)])]
     if analysis is not None:
         for key in ("lyapunov", "lyapunov_error", "zero_one"):
-            d[key] = _clean(np.asarray(getattr(analysis, key))[order])
-        d["chaotic"] = [bool(c) for c in np.asarray(analysis.chaotic)[order]]
+            d[key] = _clean(np.where(valid, np.asarray(getattr(analysis, key), float)[order], np.nan))
+        d["chaotic"] = [bool(c) and ok for c, ok in zip(np.asarray(analysis.chaotic)[order], valid)]
     return d
+
+
+DATA_STATUS = ("periodic", "not_periodic")  # every other status of a sweep speed is not data
+NOT_DATA = ("diverged", "unbounded", "beyond_validity")  # a point solve's statuses that are not data
+
+
+def _status(sw):
+    """Per speed status of a SweepResult (from the period for a record without one)."""
+    st = getattr(sw, "status", None)
+    if st is not None:
+        return st
+    return np.where(np.asarray(sw.period) > 0, "periodic", "not_periodic")
+
+
+def _invalid_kind(status: str) -> str:
+    from solver.analysis.validity import BEYOND, UNBOUNDED
+
+    return BEYOND if status == BEYOND else UNBOUNDED
 
 
 def fig7_section(s: Settings, progress) -> dict:
@@ -266,7 +295,8 @@ def _cold_sweep(model, speeds):
                            poincare_dx=np.array([pad(r.poincare_dx) for r in runs]),
                            period=np.array([r.period[0] for r in runs]),
                            contact_fraction=np.array([r.contact_fraction[0] for r in runs]),
-                           final_state=np.array([r.final_state[0] for r in runs]))
+                           final_state=np.array([r.final_state[0] for r in runs]),
+                           status=np.array([r.status[0] for r in runs]))
 
 
 def fig9_section(s: Settings, fig8: dict | None) -> dict:
@@ -307,13 +337,16 @@ def _time_history(s: Settings, model, speed: float) -> dict:
         lead = np.append(lead, speed)
     x0 = np.asarray(sweep(model, lead, "forward").final_state)[-1]
     r = simulate(model, speed, initial_state=x0, options=SolverOptions(record_periods=s.record_periods_fig9))
+    if str(r.status) in NOT_DATA:
+        # grows without bound or beyond validity: a status and its words, no numbers to plot or to analyse
+        return {"speed": speed, "status": str(r.status), "message": r.message, "period": r.period}
     lya = lyapunov_exponents(mesh_map(model, speed), r.final_state, iterations=s.lyapunov_periods_fig9)
     k = zero_one_test(section_x_bar(model, speed, lya.orbit))
     step = max(1, len(r.tau) // 20000)
     return {"speed": speed, "tau": r.tau[::step].tolist(), "x": r.x[::step].tolist(), "dx": r.dx[::step].tolist(),
             "spectrum_frequency": r.spectrum_frequency.tolist(), "spectrum_amplitude": r.spectrum_amplitude.tolist(),
             "poincare_x": r.poincare_x.tolist(), "poincare_dx": r.poincare_dx.tolist(), "period": r.period,
-            "status": r.status, "contact_fraction": np.asarray(r.contact_fraction).tolist(),
+            "status": r.status, "message": r.message, "contact_fraction": np.asarray(r.contact_fraction).tolist(),
             "lyapunov": lya.largest, "lyapunov_error": lya.standard_error, "lyapunov_history": lya.history.tolist(),
             "lyapunov_halves": [lya.first_half, lya.second_half], "zero_one": k,
             "floor_db": _floor_db(r.spectrum_frequency, r.spectrum_amplitude)}

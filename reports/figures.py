@@ -6,11 +6,45 @@ import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
 REGIME_COLOURS = {"no_impact": "#2c7bb6", "single_sided_impact": "#fdae61", "double_sided_impact": "#d7191c",
-                  "unknown": "#999999"}
+                  "unknown": "#999999"}  # "unbounded" / "beyond_validity" speeds have no points: they are not data
+INVALID_COLOUR = "#b00020"
 REGIME_NAMES = {"no_impact": "no impact", "single_sided_impact": "single-sided impact",
                 "double_sided_impact": "double-sided impact", "unknown": "unknown"}
 LAYOUT = dict(template="plotly_white", height=420, margin=dict(l=60, r=20, t=50, b=50),
               legend=dict(orientation="h", y=-0.2))
+
+
+def shade_invalid(fig: go.Figure, r: dict, *, row=None, col=None) -> go.Figure:
+    """The speed ranges a sweep flagged (compute._sweep_dict's ``invalid_ranges``) shaded red: their numbers are
+    left out of the traces, so the figure shows a marked gap, not data."""
+    pad = 0.5 * (r["speed"][1] - r["speed"][0]) if len(r["speed"]) > 1 else 0.005
+    for rng in r.get("invalid_ranges", []):
+        kw = {} if row is None else dict(row=row, col=col)
+        fig.add_vrect(x0=rng["from"] - pad, x1=rng["to"] + pad, fillcolor=INVALID_COLOUR, opacity=0.12,
+                      line_width=0, **kw)
+    return fig
+
+
+def name_invalid(fig: go.Figure, runs) -> go.Figure:
+    """Each flagged range in plain words at the top of the figure ("Ω 0.90–0.93: the response grows without
+    bound …: outside the model's validity"), at most four lines."""
+    texts = []
+    for name, r in runs:
+        for rng in r.get("invalid_ranges", []):
+            text = f"{name}: {rng['text']}" if name else rng["text"]
+            if text not in texts:
+                texts.append(text)
+    for k, text in enumerate(texts[:4]):
+        fig.add_annotation(text=text, x=0.01, y=0.99 - 0.07 * k, xref="paper", yref="paper", xanchor="left",
+                           yanchor="top", showarrow=False, font=dict(size=10, color=INVALID_COLOUR),
+                           bgcolor="rgba(255,255,255,0.85)")
+    return fig
+
+
+def mark_invalid(fig: go.Figure, runs) -> go.Figure:
+    for _, r in runs:
+        shade_invalid(fig, r)
+    return name_invalid(fig, runs)
 
 
 def stiffness_figure(st: dict) -> go.Figure:
@@ -64,6 +98,7 @@ def fig7(f7: dict) -> go.Figure:
             r = f7[label][d]
             fig.add_trace(go.Scatter(x=r["speed"], y=r["max"], name=f"{names[label]}, {d}",
                                      line=dict(dash=dash, **styles[label])))
+    mark_invalid(fig, [(f"{names[k]}, {d}", f7[k][d]) for k in styles if k in f7 for d in ("forward", "backward")])
     fig.update_xaxes(title_text="ω_m/ω_n")
     fig.update_yaxes(title_text="max x/(2b)")
     return fig.update_layout(**LAYOUT, title="amplitude-frequency, Table 1 at 470 N m (thick: no errors, thin: with errors)")
@@ -73,7 +108,7 @@ def bifurcation(f8: dict, variants, title: str) -> go.Figure:
     """Rows = variants, columns = forward/backward; Poincaré points by regime, chaotic bands shaded; λ1 below."""
     rows = len(variants)
     fig = make_subplots(rows=2 * rows, cols=2, shared_xaxes=True, vertical_spacing=0.03, row_heights=[3, 1] * rows)
-    seen = set()
+    seen, flagged = set(), []
     for i, v in enumerate(variants):
         for j, d in enumerate(("forward", "backward")):
             r = f8[v][d]
@@ -92,6 +127,8 @@ def bifurcation(f8: dict, variants, title: str) -> go.Figure:
                                            name=REGIME_NAMES[reg], legendgroup=reg, showlegend=reg not in seen),
                               row, col)
                 seen.add(reg)
+            shade_invalid(fig, r, row=row, col=col)
+            flagged.append((f"{v.replace('_', ' ')}, {d}", r))
             for lo, hi in _bands(r["speed"], r.get("chaotic", [])):
                 fig.add_vrect(x0=lo, x1=hi, fillcolor="#7b3294", opacity=0.15, line_width=0, row=row, col=col)
             lam = np.array([np.nan if v_ is None else v_ for v_ in r.get("lyapunov", [])], float)
@@ -106,6 +143,7 @@ def bifurcation(f8: dict, variants, title: str) -> go.Figure:
             fig.update_yaxes(title_text="λ1", row=row + 1, col=col, title_font=dict(size=10))
     fig.update_xaxes(title_text="ω_m/ω_n", row=2 * rows, col=1)
     fig.update_xaxes(title_text="ω_m/ω_n", row=2 * rows, col=2)
+    name_invalid(fig, flagged)
     return fig.update_layout(**{**LAYOUT, "height": 330 * rows + 100}, title=title)
 
 
@@ -116,6 +154,12 @@ def _bands(speed, chaotic):
 
 
 def fig9(f9: dict) -> go.Figure:
+    if "tau" not in f9:  # grows without bound / beyond validity: said, not plotted (compute._time_history)
+        fig = go.Figure()
+        fig.add_annotation(text=f"Ω = {f9['speed']:.4f}: {f9.get('status', '').replace('_', ' ')}: "
+                                f"{f9.get('message', '')}: not data", x=0.5, y=0.5, xref="paper", yref="paper",
+                           showarrow=False, font=dict(color=INVALID_COLOUR))
+        return fig.update_layout(**{**LAYOUT, "height": 200}, xaxis=dict(visible=False), yaxis=dict(visible=False))
     fig = make_subplots(rows=2, cols=2, subplot_titles=("time history (last periods)", "spectrum",
                                                         "phase plane and Poincaré points (Fig. 10)",
                                                         "Lyapunov exponent: running estimate"))
@@ -162,6 +206,7 @@ def kb_figure(kb: dict) -> go.Figure:
         r = kb["sweeps"][d]
         fig.add_trace(go.Scatter(x=r["speed"], y=r["max"], line=dict(dash=dash), name=f"max, {d}"))
         fig.add_trace(go.Scatter(x=r["speed"], y=r["min"], line=dict(dash=dash), name=f"min, {d}"))
+    mark_invalid(fig, [(d, kb["sweeps"][d]) for d in ("forward", "backward")])
     fig.update_xaxes(title_text="ω_m/ω_n")
     fig.update_yaxes(title_text="x/(2b)")
     return fig.update_layout(**LAYOUT, title="Kahraman-Blankenship pair (Table 2), 340 N m, ζ = 0.01, no errors")
@@ -177,6 +222,10 @@ def continuation_figure(c: dict) -> go.Figure:
             ys += pts
         # SVG markers (not WebGL): a WebGL layer would be drawn above the branch lines and hide them
         fig.add_trace(go.Scatter(x=xs, y=ys, mode="markers", marker=dict(size=5, color=colour), name=name))
+    if not c.get("start_converged", True):  # an unconverged first orbit: no branch to show as data
+        fig.add_annotation(text="the branch's first orbit did not converge: no branch shown", x=0.5, y=0.95,
+                           xref="paper", yref="paper", showarrow=False, font=dict(color=INVALID_COLOUR))
+        return fig.update_layout(**LAYOUT, title="continuation: not converged")
     sp, x, st = np.array(c["speed"]), np.array(c["x"]), np.array(c["stable"], bool)
     fig.add_trace(go.Scatter(x=np.where(st, sp, np.nan), y=np.where(st, x, np.nan), mode="lines",
                              line=dict(color="black", width=2), name="continued 1T orbit, stable"))

@@ -43,6 +43,20 @@ STATEMENTS = {
 }
 
 
+def not_data(runs) -> str:
+    """The speed ranges the sweeps flagged (compute._sweep_dict's ``invalid_ranges``), as a sentence that says they
+    are left out of the numbers above; '' when there are none. ``runs``: (name, sweep dict) pairs."""
+    seen = []
+    for name, r in runs:
+        for rng in r.get("invalid_ranges", []):
+            text = f"{name}: {rng['text']}"
+            if text not in seen:
+                seen.append(text)
+    if not seen:
+        return ""
+    return " Not data, left out of every number and figure here: " + "; ".join(seen) + "."
+
+
 def _pct(a, b) -> str:
     return f"{100 * (a / b - 1):+.0f} %"
 
@@ -107,21 +121,23 @@ def fig7(f7: dict) -> str:
     text = "With the paper's Table 3 errors: " + _fig7_one(f7, "with_errors")
     if "generated_errors" in f7:
         text += " With spurdyn's own generated errors: " + _fig7_one(f7, "generated_errors")
-    return text
+    return text + not_data([(f"{k.replace('_', ' ')}, {d}", f7[k][d]) for k in
+                            ("with_errors", "without_errors", "generated_errors") if k in f7 for d in f7[k]])
 
 
 def _fig7_one(f7: dict, label: str) -> str:
     s, with_e, loss_e = _envelope(f7, label)
     _, without, loss_0 = _envelope(f7, "without_errors")
     ratio = with_e / without
-    higher = float(np.mean(with_e > without))
+    both = np.isfinite(with_e) & np.isfinite(without)  # flagged speeds (null) are not data: not counted
+    higher = float(np.mean(with_e[both] > without[both])) if both.any() else math.nan
     low, high = s < 1.0, s >= 1.0
     pk_e, pk_0 = s[np.nanargmax(with_e)], s[np.nanargmax(without)]
     agrees = higher > 0.9 and abs(pk_e - pk_0) < 0.1
     return (f"The amplitude with errors exceeds the one without at {100 * higher:.0f} % of the speeds (median ratio "
             f"{np.nanmedian(ratio):.2f}, {np.nanmedian(ratio[low]):.2f} below Ω = 1 and {np.nanmedian(ratio[high]):.2f} "
-            f"above); contact loss at {100 * np.mean(loss_e):.0f} % of the speeds with errors vs "
-            f"{100 * np.mean(loss_0):.0f} % without; the largest response is at Ω = {pk_e:.3f} with errors and "
+            f"above); contact loss at {100 * np.mean(loss_e[np.isfinite(with_e)]):.0f} % of the speeds with errors vs "
+            f"{100 * np.mean(loss_0[np.isfinite(without)]):.0f} % without; the largest response is at Ω = {pk_e:.3f} with errors and "
             f"{pk_0:.3f} without (max {np.nanmax(with_e):.2f} vs {np.nanmax(without):.2f} × 2b). "
             f"{'spurdyn agrees' if agrees else 'spurdyn agrees only in part'}: "
             f"{'larger at (almost) all speeds' if higher > 0.9 else 'not larger at all speeds'}, "
@@ -180,13 +196,18 @@ def fig8(f8: dict) -> str:
     text += (f". From cold starts at every speed (static equilibrium, Table 4 errors / none): {100 * cold_e:.1f} % / "
              f"{100 * cold_z:.1f} %. In every sweep the 0-1 test agrees with the Lyapunov label at "
              f"{100 * agree:.0f} % of the speeds or more.")
-    return text
+    return text + not_data([(f"{k.replace('_', ' ')}, {d}", r) for k, v in f8.items()
+                            if isinstance(v, dict) and k not in ("seeds",) for d, r in v.items() if isinstance(r, dict)])
 
 
 def fig9(f9: dict) -> str:
     parts = []
     for key, r in f9.items():
         if not isinstance(r, dict):
+            continue
+        if "lyapunov" not in r:  # compute._time_history: grows without bound or beyond validity
+            parts.append(f"Ω = {r['speed']:.4f}: {str(r.get('status', '')).replace('_', ' ')} "
+                         f"({r.get('message', '')}): not data, nothing computed from it.")
             continue
         chaotic = r["lyapunov"] > max(5e-3, 3 * r["lyapunov_error"])
         what = "Table 4 errors" if r.get("errors", "table4") == "table4" else "spurdyn's generated errors"
@@ -221,11 +242,14 @@ def kb(kbr: dict, st: dict) -> str:
              f"k_pp {_pct(row['k_pp'], 6.24e7)}, STE p-p {_pct(row['ste_pp'], 5.35e-6)} vs the paper; ") if row else ""
     return (f"{stiff}peak response {np.nanmax(np.fmax(mf, mb)):.2f} × 2b at Ω = {s[np.nanargmax(np.fmax(mf, mb))]:.3f}; "
             f"{hyst}. The experimental points of Fig. 6 are not available to spurdyn, so the agreement with the "
-            f"experiment is not checked here.")
+            f"experiment is not checked here." + not_data([(d, kbr["sweeps"][d]) for d in ("forward", "backward")]))
 
 
 def continuation(c: dict, step: float) -> str:
     lo, hi = c["window"]
+    if not c.get("start_converged", True):
+        return (f"The sweeps disagree for Ω in [{lo:.3f}, {hi:.3f}], but the shooting for the branch's first orbit "
+                f"did not converge ({c.get('stop_reason', '')}): no branch is shown and nothing is concluded.")
     folds = sorted(c["folds"])
     if not folds:
         return (f"The sweeps disagree for Ω in [{lo:.3f}, {hi:.3f}] but the continued branch has no fold there "

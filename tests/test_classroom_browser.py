@@ -76,6 +76,13 @@ def test_viewer_disabled_presenter_unlocks(pw):
                                   .get_attribute("id")!r}); return r.parentElement
                                   .querySelector('input.mantine-NumberInput-input').value !== '123'; }}""",
                                  timeout=30_000)
+        # a wrong key: the viewer's line says so in plain words (a ⛔ glyph rendered as a box without an emoji font)
+        vkey = viewer.locator(f'label[for="{viewer.locator("label", has_text="Presenter key").first.get_attribute("for")}"]'
+                              ).locator("xpath=ancestor::div[contains(@class, 'mantine-Flex-root')][1]").locator("input")
+        vkey.fill("not the key")
+        viewer.get_by_role("button", name="Unlock").click()
+        viewer.get_by_text("Not accepted: wrong key").wait_for()
+        assert "⛔" not in viewer.evaluate("() => document.body.innerText")
         uuid = presenter.locator("label", has_text="Presenter key").first.get_attribute("for")
         box = presenter.locator(f'label[for="{uuid}"]').locator(
             "xpath=ancestor::div[contains(@class, 'mantine-Flex-root')][1]").locator("input")

@@ -89,7 +89,8 @@ def browser():
             ctx.close()
 
 
-README_SHOTS = {"dashboard.png", "dashboard-chaos.png", "dashboard-animated.png"}  # kept in docs/img
+# kept in docs/img (dashboard-chaos.png, the chaotic preset with its dense section, is test_dashboard_browser_truth's)
+README_SHOTS = {"dashboard.png", "dashboard-animated.png"}
 
 
 class shot_dir:
@@ -287,7 +288,7 @@ def test_sliders_update_plots_status_and_preset(server, browser, tmp_path_factor
     new_seed = page.locator(f'[id="{seed_id}"]').input_value().replace(",", "")
     page.wait_for_function(f"() => document.body.innerText.includes('seed {new_seed}.')")
 
-    # preset switch loads all values: the chaotic low-torque case (Section 5.2), its bifurcation diagram
+    # preset switch loads all values: the low-torque case of Section 5.2 (period 2 at 1.7 here), its bifurcation
     page.locator("label", has_text="Preset").first.click()
     page.get_by_role("option", name="cnh-28-43-low-torque").click()
     page.wait_for_function("() => document.body.innerText.includes('T = 100 N m')")
@@ -299,7 +300,7 @@ def test_sliders_update_plots_status_and_preset(server, browser, tmp_path_factor
     page.wait_for_function("() => document.body.innerText.includes('sweep done')", timeout=90_000)
     time.sleep(1.0)
     close_notices(page)
-    page.screenshot(path=str(out / "dashboard-chaos.png"))
+    page.screenshot(path=str(out / "dashboard-low-torque.png"))
     page.get_by_role("tab", name="Time history").click()
 
     page.locator("label", has_text="Preset").first.click()

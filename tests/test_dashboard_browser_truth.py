@@ -109,7 +109,7 @@ def test_chaotic_class_badge_and_dense_section(server, browser, tmp_path_factory
     assert n == 5000
     assert page.get_by_text(re.compile(r"Poincaré section at Ω = 1\.250: 5000 points")).count() == 1
     time.sleep(0.5)
-    shot(page, tmp_path_factory, "views-chaos-section-1600.png")
+    shot(page, tmp_path_factory, "dashboard-chaos.png")  # the docs' "chaotic case" picture
 
 
 def test_non_whole_points_refused_at_the_field_without_covering_the_next_row(server, browser, tmp_path_factory):
