@@ -49,8 +49,14 @@ def fraction(spans: list[tuple[float, float]], t0: float, t1: float) -> float:
     return sum(b - a for a, b in spans) / (t1 - t0) if t1 > t0 else 0.0
 
 
+NOT_DATA = ("diverged", "unbounded", "beyond_validity")  # a point solve's statuses that are not data
+
+
 def readout(resp, period: str) -> str:
-    """"contact lost 32 % of the time · no backside impact · period 1T", from the solver's contact record."""
+    """"contact lost 32 % of the time · no backside impact · period 1T", from the solver's contact record; for a
+    response that grows without bound, that (its contact record is not data)."""
+    if str(getattr(resp, "status", "")) in NOT_DATA:
+        return f"Ω = {float(resp.speed):.3f}: {str(resp.status).replace('_', ' ')}: {resp.message}"
     drive, free, back = (float(v) for v in np.asarray(resp.contact_fraction, float))
     # "lost": neither flank touches (the free flight); the back flank's share is named on its own
     lost = "teeth always in contact" if free == 0 else f"contact lost {_pct(free)} of the time"

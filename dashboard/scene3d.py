@@ -18,6 +18,7 @@ import time
 
 import numpy as np
 
+from .contact_view import NOT_DATA
 from .gears3d import MeshKinematics, gear_mesh, quat_z
 
 PINION_RGB, GEAR_RGB = (120, 160, 225), (225, 190, 125)  # light: no environment map lights them
@@ -125,8 +126,8 @@ class GearScene:
                        else np.asarray(resp.x) - np.asarray(resp.error), float)
         contact = np.asarray(resp.contact, np.int8) if getattr(resp, "contact", None) is not None else None
         finite = np.isfinite(z)
-        if len(cycles) < 2 or not finite.all():
-            data = None  # diverged or empty: show the rigid mesh
+        if len(cycles) < 2 or not finite.all() or str(getattr(resp, "status", "")) in NOT_DATA:
+            data = None  # diverged, growing without bound (not data) or empty: show the rigid mesh
         else:
             data = dict(cycles=cycles - cycles[0], z=z, contact=contact, z_mean=float(np.mean(z)),
                         span=float(cycles[-1] - cycles[0]))

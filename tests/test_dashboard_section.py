@@ -137,3 +137,23 @@ def test_point_job_of_the_section_request_matches_a_point_request():
     # a period-2 orbit: the section holds its two points only
     assert res.response.period == 2
     assert len({round(float(v), 4) for v in sec.x_bar}) == 2
+
+
+def test_a_point_that_grows_without_bound_is_said_not_plotted():
+    import numpy as np
+
+    import dashboard.figures as F
+    from dashboard import contact_view
+    from solver.case_io import load_case
+    from solver.simulate import simulate
+    from solver.sweep import sweep
+
+    m = load_case("cnh-28-43-unmodified").to_model()
+    fw = sweep(m, np.linspace(0.5, 0.8995, 80), "forward")
+    r = simulate(m, 0.8995, initial_state=fw.final_state[-2])  # the forward branch's state: it grows
+    assert r.status == "unbounded"
+    for fig in (F.time_history(r), F.phase_portrait(r), F.spectrum(r)):
+        d = json.loads(fig.to_json())
+        assert not d["data"] and "unbounded" in d["layout"]["title"]["text"]
+        assert "grows without bound" in d["layout"]["annotations"][0]["text"].replace("<br>", " ")
+    assert "grows without bound" in contact_view.readout(r, F.period_text(r))

@@ -6,8 +6,29 @@ import math
 
 import numpy as np
 
-from .base import (BACK, FORWARD, FREE, Fig, MAX_LINE_POINTS, MAX_MARKERS, mesh_cycles, minmax_downsample,
+from .base import (BACK, FORWARD, FREE, Fig, empty, MAX_LINE_POINTS, MAX_MARKERS, mesh_cycles, minmax_downsample,
                    period_text, plotly_plain, _layout, _range, _scatter)
+
+
+def not_data(resp, title: str):
+    """For a response the model cannot stand behind (grows without bound: solver.analysis.validity), a figure that
+    says so in plain words instead of its curves (an axis to ±3.7e5 was drawn as data); else None."""
+    from ..contact_view import NOT_DATA
+
+    if str(getattr(resp, "status", "")) not in NOT_DATA:
+        return None
+    words = f"Ω = {float(resp.speed):.3f}: {resp.message}".split()
+    lines, line = [], ""
+    for w in words:  # a few short lines: one long annotation runs off the plot
+        if line and len(line) + len(w) > 48:
+            lines.append(line)
+            line = ""
+        line = f"{line} {w}".strip()
+    lines.append(line)
+    fig = empty(f"{title} at Ω = {float(resp.speed):.3f}: {str(resp.status).replace('_', ' ')}",
+                "<br>".join(plotly_plain(x) for x in lines))
+    fig.layout["annotations"][0]["font"] = dict(size=12, color="#b00020")
+    return fig
 
 
 def time_history(resp, *, show_x: bool = False, show_error: bool = True, show_contact: bool = True,
@@ -16,6 +37,9 @@ def time_history(resp, *, show_x: bool = False, show_error: bool = True, show_co
     contact-loss and backside intervals shaded on the time axis; optionally x̄, ē and a contact-state strip."""
     from .. import contact_view as CV
 
+    shown_as_such = not_data(resp, "Time history")
+    if shown_as_such is not None:
+        return shown_as_such
     t = mesh_cycles(resp)
     keep = t >= t[-1] - cycles_shown
     t = t[keep]
@@ -94,6 +118,9 @@ def phase_portrait(resp, *, cycles_shown: float = 60.0, badge: str = "") -> Fig:
     """(x̄, x̄') with the Poincaré points (sampled once a mesh period) over it. A period-p orbit is drawn over p
     cycles at ``PHASE_POINTS_PER_CYCLE`` (it repeats); a motion without a period over ``cycles_shown``.
     ``badge``: the λ₁ / K line (dashboard.chaos.chaos_badge), top right inside the plot, as plain text."""
+    shown_as_such = not_data(resp, "Phase portrait")
+    if shown_as_such is not None:
+        return shown_as_such
     t = mesh_cycles(resp)
     period = int(getattr(resp, "period", None) or 0)
     cycles = min(float(period), cycles_shown) if period else cycles_shown
@@ -132,6 +159,9 @@ SPECTRUM_DECADES = 6  # the log axis shows this many decades below the peak; low
 def spectrum(resp, *, max_order: float = 4.0) -> Fig:
     """Amplitude spectrum of x̄ against multiples of the mesh frequency, log amplitude, the axis cut
     ``SPECTRUM_DECADES`` below the peak (a note says so: the cut is the plot's, not a noise floor)."""
+    shown_as_such = not_data(resp, "Spectrum of x̄")
+    if shown_as_such is not None:
+        return shown_as_such
     f = np.asarray(resp.spectrum_frequency, dtype=float)
     a = np.asarray(resp.spectrum_amplitude, dtype=float)
     keep = (f > 0) & (f <= max_order) & np.isfinite(a)
