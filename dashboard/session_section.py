@@ -109,6 +109,9 @@ class SectionJobs:
             self.key = None
             self._finish(f"Refused: {ev.message.splitlines()[0]}" if ev.error_kind == "input" else
                          f"Poincaré section failed: {ev.message.splitlines()[0]}", refused=True)
+        elif ev.kind == "restarted" and ev.retrying:  # the new process runs it again: its answer is still ours
+            self.controls.show(f"Poincaré section: the solver was restarted ({ev.message}), running again…",
+                               running=True)
         elif ev.kind == "restarted":
             self._finish(f"Poincaré section stopped: {ev.message}", refused=True)
 

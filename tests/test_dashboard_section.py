@@ -157,3 +157,17 @@ def test_a_point_that_grows_without_bound_is_said_not_plotted():
         assert not d["data"] and "unbounded" in d["layout"]["title"]["text"]
         assert "grows without bound" in d["layout"]["annotations"][0]["text"].replace("<br>", " ")
     assert "grows without bound" in contact_view.readout(r, F.period_text(r))
+
+
+def test_a_restart_that_retries_keeps_the_section_running(make):
+    s, gui, pl, sl = make()
+    _answer_point(s, pl)
+    gui.input(RUN_LABEL).user_clicks(FakeClient())
+    assert s.inbox.wait_idle()
+    gen = sl.jobs[-1][0]
+    sl.on_event(Event("restarted", gen=gen, message="solver process exited", retrying=True))
+    assert s.inbox.wait_idle()
+    assert "running again" in s.plots.section.note.content and not gui.input(CANCEL_LABEL).disabled
+    sl.on_event(Event("restarted", gen=gen, message="it failed again", retrying=False))
+    assert s.inbox.wait_idle()
+    assert "stopped" in s.plots.section.note.content and gui.input(CANCEL_LABEL).disabled
