@@ -59,7 +59,21 @@ def mark_invalid(fig, runs, y_range) -> None:
             if key not in seen:
                 seen.add(key)
                 spans.append(f"{label}: {sp.text()}")
-    for k, text in enumerate(spans[:3]):
-        fig.add_annotation(text=text, x=0.01, y=0.98 - 0.075 * k, xref="paper", yref="paper", xanchor="left",
-                           yanchor="top", showarrow=False, font=dict(size=10, color="#b00020"),
-                           bgcolor="rgba(255,255,255,0.85)")
+    shift_px = 0  # stacked in pixels: a fraction of the plot's height overlapped on a short plot
+    for text in spans[:3]:
+        lines = wrap(text)  # one long line ran off a ~440 px plot
+        fig.add_annotation(text="<br>".join(lines), x=0.01, y=0.98, yshift=-shift_px, xref="paper", yref="paper",
+                           xanchor="left", yanchor="top", align="left", showarrow=False,
+                           font=dict(size=9, color="#b00020"), bgcolor="rgba(255,255,255,0.85)")
+        shift_px += 12 * len(lines) + 4
+
+
+def wrap(text: str, width: int = 70) -> list[str]:
+    """``text`` in lines of at most ``width`` characters, broken at spaces."""
+    lines, line = [], ""
+    for w in text.split():
+        if line and len(line) + 1 + len(w) > width:
+            lines.append(line)
+            line = ""
+        line = f"{line} {w}".strip()
+    return lines + [line] if line else lines

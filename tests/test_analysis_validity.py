@@ -61,7 +61,7 @@ def test_figures_keep_a_physical_range_and_name_the_unstable_range(unmodified):
         d = json.loads(fig.to_json())  # also: no float32 overflow
         lo, hi = d["layout"]["yaxis"]["range"]
         assert -3.0 < lo and hi < 3.0
-        texts = " ".join(a["text"] for a in d["layout"]["annotations"])
+        texts = " ".join(a["text"].replace("<br>", " ") for a in d["layout"]["annotations"])  # wrapped lines
         assert "grows without bound (parametric instability of the mesh stiffness)" in texts
         assert any("grows without bound" in t.get("name", "") for t in d["data"])
 

@@ -18,7 +18,9 @@ DATA_Y_JS = """(g) => {
     g._fullData.forEach(t => { if (t.yaxis !== 'y9' && t.y) Array.from(t.y).forEach(v => {
         if (v !== null && Number.isFinite(v)) ys.push(v); }); });
     const marks = g._fullData.filter(t => t.yaxis === 'y9').map(t => ({name: t.name, x: Array.from(t.x)}));
-    const text = [...g.querySelectorAll('.annotation-text')].map(e => e.textContent).join(' | ');
+    // each annotation's lines are tspans: joined with spaces, as they read
+    const text = [...g.querySelectorAll('.annotation-text')].map(e => [...e.querySelectorAll('tspan.line')]
+        .map(l => l.textContent).join(' ') || e.textContent).join(' | ');
     return {range: g._fullLayout.yaxis.range, lo: Math.min(...ys), hi: Math.max(...ys), marks, text};
 }"""
 

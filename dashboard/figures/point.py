@@ -17,14 +17,9 @@ def not_data(resp, title: str):
 
     if str(getattr(resp, "status", "")) not in NOT_DATA:
         return None
-    words = f"Ω = {float(resp.speed):.3f}: {resp.message}".split()
-    lines, line = [], ""
-    for w in words:  # a few short lines: one long annotation runs off the plot
-        if line and len(line) + len(w) > 48:
-            lines.append(line)
-            line = ""
-        line = f"{line} {w}".strip()
-    lines.append(line)
+    from ..sweep_marks import wrap
+
+    lines = wrap(f"Ω = {float(resp.speed):.3f}: {resp.message}", 48)  # one long annotation runs off the plot
     fig = empty(f"{title} at Ω = {float(resp.speed):.3f}: {str(resp.status).replace('_', ' ')}",
                 "<br>".join(plotly_plain(x) for x in lines))
     fig.layout["annotations"][0]["font"] = dict(size=12, color="#b00020")

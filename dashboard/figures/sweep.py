@@ -2,6 +2,8 @@
 notable speeds offered under them."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .base import (BACK, BACKWARD, CHAOS, DRIVE, FORWARD, FREE, Fig, MAX_MARKERS, _f32, _layout, _marker, _range,
@@ -12,6 +14,15 @@ from .base import (BACK, BACKWARD, CHAOS, DRIVE, FORWARD, FREE, Fig, MAX_MARKERS
 # expanded (modal) view clips there, so the underscores vanished. The axis now makes room for its title itself.
 OMEGA_TITLE = "Ω = ω<sub>mesh</sub> / ω<sub>n</sub>"
 _X_TITLE_ROOM = dict(xaxis=dict(automargin=True, title=dict(standoff=6)))
+
+
+def _legend_in_columns(fig: Fig) -> Fig:
+    """The legend in two columns above the plot, with room for all its rows: plotly's horizontal legend put one
+    entry a row once the names were too long for a ~440 px plot (1280 px page), and scrolled over the plot."""
+    n = sum(1 for t in fig.data if t.get("showlegend", True) is not False) + 1  # + the point solve's (overlays)
+    rows = max(1, math.ceil(n / 2))
+    fig.update_layout(legend=dict(entrywidth=0.46, entrywidthmode="fraction"), margin=dict(t=30 + 17 * rows))
+    return fig
 
 
 def _sweep_style(result, reference: bool):
@@ -53,7 +64,7 @@ def amplitude_frequency(sweeps, *, current_speed: float | None = None, refining:
     if yr:
         fig.update_layout(yaxis=dict(range=yr))
     mark_invalid(fig, sweeps, yr)
-    return fig
+    return _legend_in_columns(fig)
 
 
 # Kahraman & Singh's regimes (solver.analysis.regimes), coloured as the 3D contact highlights: drive contact
@@ -94,7 +105,7 @@ def bifurcation(sweeps, *, current_speed: float | None = None, refining: bool = 
     if yr:
         fig.update_layout(yaxis=dict(range=yr))
     mark_invalid(fig, items, yr)
-    return fig
+    return _legend_in_columns(fig)
 
 
 def _bifurcation_points(res, budget: int):
