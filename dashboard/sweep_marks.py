@@ -8,8 +8,10 @@ from solver.analysis.regimes import classify_sweep
 from solver.analysis.validity import BEYOND, UNBOUNDED, sweep_spans
 
 DATA_STATUS = ("periodic", "not_periodic")
-INVALID_STYLE = {UNBOUNDED: ("grows without bound", "triangle-up", "#b00020"),
-                 BEYOND: ("outside the model's validity", "triangle-up-open", "#b00020")}
+# (legend name, per-run name, marker symbol, colour): one legend entry per kind (a run's label made the entry too
+# long for a two-column legend), the run in each mark's own name and hover
+INVALID_STYLE = {UNBOUNDED: ("grows without bound", "unbounded", "triangle-up", "#b00020"),
+                 BEYOND: ("outside the model's validity", "beyond validity", "triangle-up-open", "#b00020")}
 
 
 def valid_mask(res) -> np.ndarray:
@@ -41,18 +43,24 @@ def chaotic_flags(runs) -> dict:
 def mark_invalid(fig, runs, y_range) -> None:
     """Invalid speeds as marks on the top edge of the plot (paper y = 1, so they never stretch the autorange),
     and one plain-words line per range."""
-    spans, seen = [], set()
+    spans, seen, legends = [], set(), set()
     for label, res, _ in runs:
         kinds = [_kind(str(s)) for s in res.status]
-        for kind, (name, symbol, color) in INVALID_STYLE.items():
+        for kind, (legend, name, symbol, color) in INVALID_STYLE.items():
             sel = np.array([k == kind for k in kinds])
             if not sel.any():
                 continue
             xs = np.asarray(res.speed, float)[sel]
+            marker = dict(color=color, size=8, symbol=symbol)
+            if kind not in legends:  # the legend's entry: no data of its own
+                legends.add(kind)
+                fig.add_trace({"type": "scatter", "x": [None], "y": [None], "mode": "markers", "name": legend,
+                               "legendgroup": kind, "marker": marker, "hoverinfo": "skip"})
             # a scatter cannot use paper coordinates: a hidden fixed axis 0…1 over the plot holds the edge marks
             fig.add_trace({"type": "scatter", "x": xs.astype(np.float32), "y": np.ones(xs.size, np.float32),
                            "yaxis": "y9", "mode": "markers", "name": f"{label}: {name}", "cliponaxis": False,
-                           "marker": dict(color=color, size=8, symbol=symbol)})
+                           "legendgroup": kind, "showlegend": False, "marker": marker,
+                           "hovertemplate": f"{label}: {legend} at Ω = %{{x:.3f}}<extra></extra>"})
             fig.update_layout(yaxis9=dict(overlaying="y", range=[0, 1], visible=False, fixedrange=True))
         for sp in sweep_spans(res):
             key = (sp.kind, round(sp.lo, 6), round(sp.hi, 6))

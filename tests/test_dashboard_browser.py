@@ -385,7 +385,9 @@ def test_3d_view_renders_and_animates(server, browser, tmp_path_factory):
     for _ in range(2):
         frames.append(png_pixels(canvas.screenshot()))
         time.sleep(1.5)
-    close_notices(page)
+    for _ in range(3):  # the software-WebGL notice can come a moment after the first frames
+        close_notices(page)
+        time.sleep(0.7)
     page.screenshot(path=str(out / "dashboard-animated.png"))
     page.locator("label", has_text="Animate 3D").first.click()  # off again: software WebGL is costly
     f0, f1 = frames

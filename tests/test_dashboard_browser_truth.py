@@ -55,7 +55,7 @@ def test_unbounded_sweep_is_named_and_kept_out_of_the_range(server, browser, tmp
         # a physical range: the diverging forward branch climbed to 26 × 2b and 7e15 before
         assert -3.0 < lo and hi < 3.0, (title, got["range"])
         assert lo <= got["lo"] and got["hi"] <= hi, (title, got)  # every data point inside what is drawn
-        marks = [m for m in got["marks"] if "grows without bound" in m["name"]]
+        marks = [m for m in got["marks"] if m["name"].endswith(": unbounded")]
         assert marks and all(0.84 < x < 1.1 for m in marks for x in m["x"]), (title, got["marks"])
         # named on the page in plain words, with the speed range
         m = re.search(r"Ω (\d\.\d{3})(?:–(\d\.\d{3}))?: the response grows without bound \(parametric instability "
