@@ -123,12 +123,12 @@ def test_refused_value_stays_shown_until_the_inputs_change(server):
         original = points.value
 
         loop.run(client.set_value(points.uuid, float("nan")))
-        assert loop.wait(lambda: "Refused: Points" in client.status(), 60), client.status()
+        assert loop.wait(lambda: "Refused: Sweep points" in client.status(), 60), client.status()
         n_md = len(client.markdown_updates)
         loop.run(client.click(apply.uuid))  # re-runs the unchanged sweep settings (answered from the cache)
         assert loop.wait(lambda: "sweep done" in client.status() and len(client.markdown_updates) > n_md, 60)
         time.sleep(0.5)
-        assert "Refused: Points must be a whole number" in loop.call(client.status)
+        assert "Refused: Sweep points must be a whole number" in loop.call(client.status)
         loop.run(client.set_value(points.uuid, float(original) + 2))  # a valid new value, then Apply
         loop.run(client.click(apply.uuid))
         assert loop.wait(lambda: "Refused" not in client.status(), 60), client.status()
