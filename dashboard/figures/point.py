@@ -6,8 +6,24 @@ import math
 
 import numpy as np
 
-from .base import (BACK, FORWARD, FREE, Fig, MAX_LINE_POINTS, MAX_MARKERS, mesh_cycles, minmax_downsample,
-                   period_text, _layout, _range, _scatter)
+from .base import (BACK, FORWARD, FREE, Fig, empty, MAX_LINE_POINTS, MAX_MARKERS, mesh_cycles, minmax_downsample,
+                   period_text, plotly_plain, _layout, _range, _scatter)
+
+
+def not_data(resp, title: str):
+    """For a response the model cannot stand behind (grows without bound: solver.analysis.validity), a figure that
+    says so in plain words instead of its curves (an axis to ±3.7e5 was drawn as data); else None."""
+    from ..contact_view import NOT_DATA
+
+    if str(getattr(resp, "status", "")) not in NOT_DATA:
+        return None
+    from ..sweep_marks import wrap
+
+    lines = wrap(f"Ω = {float(resp.speed):.3f}: {resp.message}", 48)  # one long annotation runs off the plot
+    fig = empty(f"{title} at Ω = {float(resp.speed):.3f}: {str(resp.status).replace('_', ' ')}",
+                "<br>".join(plotly_plain(x) for x in lines))
+    fig.layout["annotations"][0]["font"] = dict(size=12, color="#b00020")
+    return fig
 
 
 def time_history(resp, *, show_x: bool = False, show_error: bool = True, show_contact: bool = True,
@@ -16,6 +32,9 @@ def time_history(resp, *, show_x: bool = False, show_error: bool = True, show_co
     contact-loss and backside intervals shaded on the time axis; optionally x̄, ē and a contact-state strip."""
     from .. import contact_view as CV
 
+    shown_as_such = not_data(resp, "Time history")
+    if shown_as_such is not None:
+        return shown_as_such
     t = mesh_cycles(resp)
     keep = t >= t[-1] - cycles_shown
     t = t[keep]
@@ -90,9 +109,13 @@ def _hermite(x: np.ndarray, dx: np.ndarray, dtau: float, k: int):
     return np.append(xi.ravel(), x[-1]), np.append(dxi.ravel(), dx[-1])
 
 
-def phase_portrait(resp, *, cycles_shown: float = 60.0) -> Fig:
+def phase_portrait(resp, *, cycles_shown: float = 60.0, badge: str = "") -> Fig:
     """(x̄, x̄') with the Poincaré points (sampled once a mesh period) over it. A period-p orbit is drawn over p
-    cycles at ``PHASE_POINTS_PER_CYCLE`` (it repeats); a motion without a period over ``cycles_shown``."""
+    cycles at ``PHASE_POINTS_PER_CYCLE`` (it repeats); a motion without a period over ``cycles_shown``.
+    ``badge``: the λ₁ / K line (dashboard.chaos.chaos_badge), top right inside the plot, as plain text."""
+    shown_as_such = not_data(resp, "Phase portrait")
+    if shown_as_such is not None:
+        return shown_as_such
     t = mesh_cycles(resp)
     period = int(getattr(resp, "period", None) or 0)
     cycles = min(float(period), cycles_shown) if period else cycles_shown
@@ -118,6 +141,10 @@ def phase_portrait(resp, *, cycles_shown: float = 60.0) -> Fig:
             yaxis="x̄′ = dx̄/dτ")
     fig.update_layout(xaxis=dict(range=_range(np.concatenate([x, px]))), yaxis=dict(range=_range(np.concatenate([dx, pdx]))))
     fig.update_layout(legend=dict(y=1.0))
+    if badge:
+        fig.add_annotation(text=plotly_plain(badge), x=0.99, y=0.99, xref="paper", yref="paper", xanchor="right",
+                           yanchor="top", showarrow=False, font=dict(size=10, color="#333"),
+                           bgcolor="rgba(255,255,255,0.85)", bordercolor="#bbb", borderwidth=1)
     return fig
 
 
@@ -127,6 +154,9 @@ SPECTRUM_DECADES = 6  # the log axis shows this many decades below the peak; low
 def spectrum(resp, *, max_order: float = 4.0) -> Fig:
     """Amplitude spectrum of x̄ against multiples of the mesh frequency, log amplitude, the axis cut
     ``SPECTRUM_DECADES`` below the peak (a note says so: the cut is the plot's, not a noise floor)."""
+    shown_as_such = not_data(resp, "Spectrum of x̄")
+    if shown_as_such is not None:
+        return shown_as_such
     f = np.asarray(resp.spectrum_frequency, dtype=float)
     a = np.asarray(resp.spectrum_amplitude, dtype=float)
     keep = (f > 0) & (f <= max_order) & np.isfinite(a)

@@ -2,10 +2,27 @@
 notable speeds offered under them."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .base import (BACK, BACKWARD, CHAOS, DRIVE, FORWARD, FREE, Fig, MAX_MARKERS, _f32, _layout, _marker, _range,
                    _scatter)
+
+
+# Plotly markup, not "ω_mesh": the title sat past the figure's bottom edge (its baseline 1 px below it) and the
+# expanded (modal) view clips there, so the underscores vanished. The axis now makes room for its title itself.
+OMEGA_TITLE = "Ω = ω<sub>mesh</sub> / ω<sub>n</sub>"
+_X_TITLE_ROOM = dict(xaxis=dict(automargin=True, title=dict(standoff=6)))
+
+
+def _legend_in_columns(fig: Fig) -> Fig:
+    """The legend in two columns above the plot, with room for all its rows: plotly's horizontal legend put one
+    entry a row once the names were too long for a ~440 px plot (1280 px page), and scrolled over the plot."""
+    n = sum(1 for t in fig.data if t.get("showlegend", True) is not False) + 1  # + the point solve's (overlays)
+    rows = max(1, math.ceil(n / 2))
+    fig.update_layout(legend=dict(entrywidth=0.46, entrywidthmode="fraction"), margin=dict(t=30 + 17 * rows))
+    return fig
 
 
 def _sweep_style(result, reference: bool):
@@ -41,12 +58,13 @@ def amplitude_frequency(sweeps, *, current_speed: float | None = None, refining:
                                      marker=dict(size=4)))
     _marker(fig, current_speed)
     _layout(fig, title="Amplitude–frequency" + (" (refining…)" if refining else ""),
-            xaxis="Ω = ω_mesh / ω_n", yaxis="max, min of x̄", legend_rows=2 if len(sweeps) > 2 else 1)
+            xaxis=OMEGA_TITLE, yaxis="max, min of x̄", legend_rows=2 if len(sweeps) > 2 else 1)
+    fig.update_layout(**_X_TITLE_ROOM)
     yr = _range(np.concatenate(ys), include=(0.5,)) if ys else None
     if yr:
         fig.update_layout(yaxis=dict(range=yr))
     mark_invalid(fig, sweeps, yr)
-    return fig
+    return _legend_in_columns(fig)
 
 
 # Kahraman & Singh's regimes (solver.analysis.regimes), coloured as the 3D contact highlights: drive contact
@@ -81,12 +99,13 @@ def bifurcation(sweeps, *, current_speed: float | None = None, refining: bool = 
                                        marker=dict(color=color, size=3.5, opacity=0.75, symbol=symbol)))
     _marker(fig, current_speed)
     _layout(fig, title="Bifurcation diagram (Poincaré points, by regime)" + (" (refining…)" if refining else ""),
-            xaxis="Ω = ω_mesh / ω_n", yaxis="x̄ at t = k·T_mesh", legend_rows=2)
+            xaxis=OMEGA_TITLE, yaxis="x̄ at t = k·T<sub>mesh</sub>", legend_rows=2)
+    fig.update_layout(**_X_TITLE_ROOM)
     yr = _range(np.concatenate(shown), include=(0.5,)) if shown else None
     if yr:
         fig.update_layout(yaxis=dict(range=yr))
     mark_invalid(fig, items, yr)
-    return fig
+    return _legend_in_columns(fig)
 
 
 def _bifurcation_points(res, budget: int):
