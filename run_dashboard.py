@@ -35,6 +35,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="preset name (python -m solver presets) or a TOML file, e.g. one exported by the dashboard")
     p.add_argument("--speed", type=float, default=None, help="initial speed Ω = ω_mesh/ω_n (default 1.0)")
     p.add_argument("--no-animation", action="store_true", help="start with the 3D animation off (slow machines)")
+    p.add_argument("--present", action="store_true",
+                   help="start in presentation mode: large text, thick lines, colour-blind-safe colours, a layout "
+                        "for a 1280x720 projector (the 'Presentation mode' toggle switches it)")
     c = p.add_argument_group("classroom (docs/classroom.md)")
     c.add_argument("--mode", choices=("shared", "private"), default="shared",
                    help="shared: one state for everyone (lecture, review); private: each browser its own sandbox")
@@ -238,7 +241,7 @@ def _main(argv: list[str] | None, stop: _StopRequest) -> int:
         dash = serve(host=args.host, port=args.port, preset=preset, speed=speed, animation=not args.no_animation,
                      extra_presets=extra, view=view, mode=args.mode, presenter_key=key,
                      max_clients=args.max_clients, state_file=args.state_file, workers=args.workers,
-                     time_limit_s=args.time_limit_s)
+                     time_limit_s=args.time_limit_s, present=args.present)
     except InputError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

@@ -64,12 +64,13 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
           animation: bool = True, extra_presets: dict | None = None, view: dict | None = None,
           time_limit_s: float = 120.0, mode: str = "shared", presenter_key: str | None = None,
           max_clients: int | None = None, state_file: str | None = None, workers: int = 1,
-          refuse_close_s: float = 8.0) -> Dashboard:
+          refuse_close_s: float = 8.0, present: bool = False) -> Dashboard:
     """Start the dashboard and return at once (viser serves from its own thread).
 
     Args (docs/classroom.md): ``mode`` "shared" | "private"; ``presenter_key`` (shared: only the browser
     that entered it controls; None: everyone); ``max_clients``; ``state_file`` (shared: saved on change, loaded at
-    start); ``workers`` (private: solver processes per lane); ``refuse_close_s`` (how long the "full" notice shows).
+    start); ``workers`` (private: solver processes per lane); ``refuse_close_s`` (how long the "full" notice shows);
+    ``present``: start in presentation mode (dashboard/presentation.py).
 
     Raises:
         InputError: the preset cannot be loaded, or the port is busy (viser would silently take the next one).
@@ -118,13 +119,13 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
     if mode == "private":
         room = build_private(server, library=library, preset=preset, speed=speed, animation=animation, view=view,
                              workers=workers, time_limit_s=time_limit_s, limiter=limiter,
-                             refuse_close_s=refuse_close_s, fit=lambda client, pair: fit_camera(
+                             refuse_close_s=refuse_close_s, present=present, fit=lambda client, pair: fit_camera(
                                  server, pair, clients=False, client=client))
         fit_camera(server, library.load(preset).pair, clients=False)
         return Dashboard(server, None, [], room=room, firewall=firewall)
     session = Session(gui=server.gui, scene=server.scene, atomic=server.atomic, library=library, preset=preset,
                       speed=speed, lanes_factory=lanes_factory, animation=animation, view=view,
-                      flush=server.flush)
+                      flush=server.flush, present=present)
     session.on_pair_changed = lambda pair: fit_camera(server, pair)
     session.on_reset_view = lambda client: fit_camera(server, session.case.pair, client=client)
     fit_camera(server, session.case.pair, clients=False)

@@ -30,6 +30,7 @@ from .panels.field_marks import FieldMarks
 from .panels.page import add_page_fixes
 from .panels.plots import PlotsPanel
 from .panels.status import StatusPanel
+from .presentation import Presentation
 from .params import BY_KEY, SETTINGS
 from .scene3d import GearScene
 from .session_refusals import PICKER_FIELD, Refusals
@@ -62,10 +63,11 @@ class Session:
         view: sweep settings from an exported setting file (``sweep_*`` keys).
         flush: sends queued messages now (``server.flush``), so the time history travels alone.
         gears: the 3D view (tests pass a fake); a :class:`GearScene` on ``scene`` by default.
+        present: start in presentation mode (dashboard/presentation.py).
     """
 
     def __init__(self, *, gui, scene, atomic, library: CaseLibrary, preset: str, speed: float, lanes_factory,
-                 animation: bool = True, view: dict | None = None, flush=None, gears=None):
+                 animation: bool = True, view: dict | None = None, flush=None, gears=None, present: bool = False):
         self.library = library
         self.may_control = None  # set by the shared room when a presenter key guards the controls
         self.on_settings = None  # set when a state file keeps the settings
@@ -92,6 +94,7 @@ class Session:
         self.controls.grade.value = matching_grade(base.pair, settings.tolerance_um)
         self.exports = ExportsPanel(gui, on_export=lambda kind, client: self.inbox.post(self._export, kind, client))
         self.plots = PlotsPanel(gui, speed=settings.speed, on_goto_speed=self._user_goto_speed)
+        self.presentation = Presentation(gui, self.plots, on=present, on_toggle=self._user_present)
         self.gears = gears if gears is not None else GearScene(scene, atomic=atomic)
         self.gears.animate = animation
         self.controls.widgets["animate"].value = animation
@@ -135,6 +138,12 @@ class Session:
             return
         if self._allowed(client):
             self.inbox.post(self._apply_change, kind)
+
+    def _user_present(self, client) -> None:
+        if self._allowed(client):
+            self.inbox.post(lambda: self.presentation.apply(self.presentation.toggle.value))
+        else:
+            self.inbox.post(self.presentation.snap_back)
 
     def _user_goto_speed(self, speed, client) -> None:
         if self._allowed(client):

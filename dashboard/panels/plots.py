@@ -6,8 +6,11 @@ viser 1.1.1 forwards no plotly click events to Python, so a speed is chosen in t
 """
 from __future__ import annotations
 
+import copy
+
 from .. import contact_view, overlays
 from .. import figures as F
+from ..figures.style import SCREEN
 from ..plain_text import plain_html
 
 _PLOT_CONFIG = {"displayModeBar": False}
@@ -23,9 +26,11 @@ class PlotsPanel:
 
     def __init__(self, gui, *, speed: float, on_goto_speed):
         self.on_goto_speed = on_goto_speed
+        self.style = SCREEN  # dashboard/figures/style.py; set_style() redraws in another one
+        self._built: dict = {}  # plot handle -> its figure as built (unstyled), so a style change can redraw it
         # one badge line above each plot ("updating…" / what it shows): a fixed line, so nothing moves
         self.badges: dict[str, list] = {"point": [], "sweep": []}
-        point = gui.add_panel()
+        self.point_panel = point = gui.add_panel()
         with point.add_tab("Time history"):
             self.badges["point"].append(gui.add_html(_badge(True)))
             self.time = gui.add_plotly(F.empty("Time history"), aspect=0.62, config=_PLOT_CONFIG)
@@ -38,7 +43,7 @@ class PlotsPanel:
             self.spectrum = gui.add_plotly(F.empty("Spectrum"), aspect=0.62, config=_PLOT_CONFIG)
         point.dock_right()
         point.set_width(470)
-        sweeps = gui.add_panel()
+        self.sweep_panel = sweeps = gui.add_panel()
         with sweeps.add_tab("Amplitude–frequency"):
             self.badges["sweep"].append(gui.add_html(_badge(True)))
             self.af = gui.add_plotly(F.empty("Amplitude–frequency"), aspect=0.62, config=_PLOT_CONFIG)
@@ -88,14 +93,14 @@ class PlotsPanel:
 
     def draw_point(self, resp, *, show_x: bool = False, show_error: bool, show_contact: bool, flush,
                    notes=()) -> None:
-        self.time.figure = F.time_history(resp, show_x=show_x, show_error=show_error, show_contact=show_contact)
+        self._show(self.time, F.time_history(resp, show_x=show_x, show_error=show_error, show_contact=show_contact))
         self.readout.content = _readout([contact_view.readout(resp, F.period_text(resp)), *notes])
         self.set_busy("point", False, f"Ω = {float(resp.speed):.3f}")
         # The time history goes out alone first: the browser redraws every mounted plot of a message window in
         # one go (hidden tabs included), so the others follow in the next window.
         flush()
-        self.phase.figure = F.phase_portrait(resp)
-        self.spectrum.figure = F.spectrum(resp)
+        self._show(self.phase, F.phase_portrait(resp))
+        self._show(self.spectrum, F.spectrum(resp))
 
     def draw_sweeps(self, runs, *, current_speed: float, refining: bool, point=None, point_label: str = "") -> None:
         """The diagrams; ``point``: the point solve's Response, drawn at its speed (None: it is of another case)."""
@@ -108,7 +113,26 @@ class PlotsPanel:
             overlays.point_on_bifurcation(bif, point, point_label)
         else:
             self.set_sweep_note("")
-        self.af.figure, self.bif.figure = af, bif
+        self._show(self.af, af)
+        self._show(self.bif, bif)
+
+    def _show(self, handle, fig) -> None:
+        self._built[id(handle)] = fig
+        handle.figure = self.style.apply(copy.deepcopy(fig)) if not self.style.is_screen else fig
+
+    def plot_handles(self) -> dict:
+        """Tab label -> plotly handle, in tab order."""
+        return {"Time history": self.time, "Phase portrait": self.phase, "Spectrum": self.spectrum,
+                "Amplitude–frequency": self.af, "Bifurcation": self.bif}
+
+    def set_style(self, style) -> None:
+        """Draw every plot in ``style`` (dashboard/figures/style.py) from the figures as built."""
+        self.style = style
+        for handle in self.plot_handles().values():
+            fig = self._built.get(id(handle))
+            if fig is None:  # still the "waiting" placeholder
+                fig = self._built[id(handle)] = handle.figure
+            handle.figure = style.apply(copy.deepcopy(fig))
 
     def set_sweep_note(self, note: str) -> None:
         content = _readout([note] if note else [])

@@ -1,0 +1,103 @@
+"""Presentation mode: the dashboard for a projector (the "Presentation mode" toggle, ``run_dashboard.py --present``).
+
+What it changes, all from here:
+* the figures' style (:data:`dashboard.figures.style.PRESENT`: text ×1.64, lines ≥ 2.5 px, markers ≥ 7 px,
+  Okabe–Ito colours without yellow), every plot redrawn from its figure as built;
+* the layout (:class:`Layout`): a narrower control panel, a wider plot column, flatter plots, so at 1280×720 the
+  time history, the amplitude–frequency diagram with its speed picker and the gears are all on screen;
+* the expanded plot: viser opens a plot in a Mantine modal of 780 px with the figure's own fonts; a page rule
+  widens that modal to nearly the window (the figure's fonts are already the large ones).
+
+In the shared mode the toggle is one of the shared inputs (the presenter's choice, protected like the others).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .figures.style import PRESENT, SCREEN
+
+LABEL = "Presentation mode"
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Panel widths (px; viser docks panels at a fixed width) and plot aspects (height / width, as viser's
+    plotly handle takes them).
+
+    The screen layout: controls on the left (360 px), the point plots over the diagrams on the right (470 px).
+    The presentation layout (assumption: a 1280×720 projector): the controls over the point plots on the left
+    (``left_px``), the diagrams alone on the right (``right_px``) with the whole height for the diagram and its
+    speed picker, the 3D view between them (1280 − 420 − 430 = 430 px). Two panels stacked in one column share its
+    height (viser gives them equal split weights; the user can drag the divider)."""
+
+    present: bool
+    left_px: int
+    right_px: int
+    aspects: dict  # tab label -> aspect
+
+
+SCREEN_LAYOUT = Layout(False, 360, 470, {"Time history": 0.62, "Phase portrait": 0.8, "Spectrum": 0.62,
+                                         "Amplitude–frequency": 0.62, "Bifurcation": 0.62})
+PRESENT_LAYOUT = Layout(True, 420, 430, {"Time history": 0.56, "Phase portrait": 0.56, "Spectrum": 0.56,
+                                         "Amplitude–frequency": 1.05, "Bifurcation": 1.05})
+
+# viser's "expand plot" modal (Mantine size xl, 780 px) made nearly full screen: as wide as the window allows while
+# the plot (height = width × aspect) still fits its height. Constant CSS: nothing from a client goes into it.
+EXPAND_CSS = ("<style>.mantine-Modal-content:has(.js-plotly-plot){flex:0 0 min(96vw,calc(88vh / 0.5))!important;"
+              "max-width:none!important}</style>")
+
+
+class Presentation:
+    """The toggle and what it switches.
+
+    Args:
+        gui: ``server.gui`` or ``client.gui``; ``plots``: the :class:`~dashboard.panels.plots.PlotsPanel`.
+        on: start in presentation mode.
+        on_toggle: ``on_toggle(client)`` for a user's click (viser's callback thread); the session checks the
+            presenter and then calls :meth:`apply` on its own thread.
+    """
+
+    def __init__(self, gui, plots, *, on: bool, on_toggle):
+        self.gui, self.plots = gui, plots
+        self.toggle = gui.add_checkbox(LABEL, on, hint="large text, thick lines, colour-blind-safe colours, "
+                                                        "a layout for a 1280×720 projector")
+        self._css = gui.add_html(EXPAND_CSS)
+        self.on = False  # the panels start in the screen layout (app.py, PlotsPanel)
+        self.apply(on)
+
+        @self.toggle.on_update
+        def _(event) -> None:
+            if event.client is not None:
+                on_toggle(event.client)
+
+    def apply(self, on: bool) -> None:
+        on = bool(on)
+        if on == self.on:
+            return
+        self.on = on
+        if self.toggle.value != on:
+            self.toggle.value = on
+        layout = PRESENT_LAYOUT if on else SCREEN_LAYOUT
+        for label, handle in self.plots.plot_handles().items():
+            handle.aspect = layout.aspects[label]
+        self.plots.set_style(PRESENT if on else SCREEN)
+        self.place(layout)
+
+    def place(self, layout: Layout) -> None:
+        main, point, sweeps = self.gui.main_panel, self.plots.point_panel, self.plots.sweep_panel
+        if layout.present:
+            main.dock_left()
+            main.set_width(layout.left_px)
+            point.dock_below(main)
+            sweeps.dock_right()
+            sweeps.set_width(layout.right_px)
+        else:
+            main.dock_left()
+            main.set_width(layout.left_px)
+            point.dock_right()
+            point.set_width(layout.right_px)
+            sweeps.dock_below(point)
+
+    def snap_back(self) -> None:
+        """A refused click (a viewer): the box shows the current mode again."""
+        self.toggle.value = self.on
