@@ -76,6 +76,7 @@ def test_viewer_disabled_presenter_unlocks(pw):
                                   .get_attribute("id")!r}); return r.parentElement
                                   .querySelector('input.mantine-NumberInput-input').value !== '123'; }}""",
                                  timeout=30_000)
+        presenter.get_by_text("Presenter?", exact=True).click()  # viewers see the key box collapsed behind it
         uuid = presenter.locator("label", has_text="Presenter key").first.get_attribute("for")
         box = presenter.locator(f'label[for="{uuid}"]').locator(
             "xpath=ancestor::div[contains(@class, 'mantine-Flex-root')][1]").locator("input")

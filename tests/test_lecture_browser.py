@@ -34,7 +34,7 @@ def pw():
     with sync_api.sync_playwright() as p:
         ctxs = []
 
-        def open_page(url, width=1280, height=720, **kw):
+        def open_page(url, width=1280, height=720, cameras=None, **kw):
             ctx = p.chromium.launch_persistent_context(tempfile.mkdtemp(prefix="spurdyn-lec-"),
                                                        executable_path=bench_load.CHROMIUM, headless=True,
                                                        args=bench_load.BROWSER_ARGS,
@@ -42,6 +42,8 @@ def pw():
             ctxs.append(ctx)
             page = ctx.pages[0]
             page.set_default_timeout(120_000)
+            if cameras is not None:  # (monotonic time, position) of each camera message the page sends
+                page.on("websocket", lambda ws: ws.on("framesent", lambda data: _camera_sent(cameras, data)))
             page.goto(url)
             page.wait_for_function("() => document.body.innerText.includes('sweep done')", timeout=240_000)
             page.wait_for_function(f"() => (document.querySelector('{PLOT_PATH}')?.getAttribute('d') || '')"
@@ -50,6 +52,19 @@ def pw():
         yield open_page
         for ctx in ctxs:
             ctx.close()
+
+
+def _camera_sent(log, data) -> None:
+    import time
+
+    import msgspec
+
+    try:
+        msg = msgspec.msgpack.decode(data)
+    except Exception:
+        return
+    if isinstance(msg, dict) and msg.get("type") == "ViewerCameraMessage":
+        log.append((time.monotonic(), tuple(round(x, 5) for x in msg["position"])))
 
 
 def _field(page, label):
@@ -101,3 +116,71 @@ def test_presentation_mode_at_1280x720(pw):
                                "'.js-plotly-plot .xtick text')).fontSize) < 16", timeout=30_000)
     finally:
         server.stop()
+
+
+KEY = "lect-hall-key-2026"
+# Date.now() (one clock for every page on this machine) when a tab of this page became the selected one
+TAB_WATCH_JS = """(label) => { window.__tabAt = null; const tab = document.querySelector(`[role=tab][title="${label}"]`);
+    new MutationObserver(() => { if (window.__tabAt === null && tab.getAttribute('aria-selected') === 'true')
+        window.__tabAt = Date.now(); }).observe(tab, {attributes: true}); }"""
+
+
+def _unlock(page) -> None:
+    page.get_by_text("Presenter?", exact=True).click()
+    uuid = page.locator("label", has_text="Presenter key").first.get_attribute("for")
+    box = page.locator(f'label[for="{uuid}"]').locator(
+        "xpath=ancestor::div[contains(@class, 'mantine-Flex-root')][1]").locator("input")
+    box.fill(KEY)
+    page.get_by_role("button", name="Unlock").click()
+    page.get_by_text("You have control").wait_for()
+
+
+@pytest.mark.timeout(500)
+def test_viewers_follow_the_presenters_tab_and_camera_within_a_second(pw):
+    server = bench_load.Server("--no-animation", "--mode", "shared", env={"SPURDYN_PRESENTER_KEY": KEY})
+    try:
+        sent = {"presenter": [], "viewer": [], "loner": []}
+        presenter, viewer, loner = (pw(server.url, cameras=sent[k]) for k in ("presenter", "viewer", "loner"))
+        # a viewer's key box is collapsed behind one small row
+        assert not viewer.locator("label", has_text="Presenter key").first.is_visible()
+        _unlock(presenter)
+        assert not presenter.locator("label", has_text="Follow the presenter").first.is_visible()
+        _field(loner, "Follow the presenter").click()  # the viewer's own toggle: the firewall lets it through
+        loner.wait_for_timeout(1000)
+        for page in (viewer, loner):
+            page.evaluate(TAB_WATCH_JS, "Phase portrait")
+        t_click = presenter.evaluate("() => Date.now()")
+        presenter.get_by_role("tab", name="Phase portrait", exact=True).click()
+        viewer.wait_for_function("() => window.__tabAt !== null", timeout=10_000)
+        tab_ms = viewer.evaluate("() => window.__tabAt") - t_click
+        assert tab_ms <= 1000, tab_ms
+        # the camera: the presenter orbits the view; each browser reports its camera as it moves
+        box = presenter.locator("canvas").first.bounding_box()
+        cx, cy = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+        start = {k: v[-1][1] for k, v in sent.items()}
+        t_drag = time_now()
+        presenter.mouse.move(cx, cy)
+        presenter.mouse.down()
+        presenter.mouse.move(cx + 120, cy + 40, steps=6)
+        presenter.mouse.up()
+        presenter.wait_for_timeout(3000)
+
+        def first_move(k):
+            return next((t for t, pos in sent[k] if t >= t_drag and pos != start[k]), None)
+        t_presenter, t_viewer = first_move("presenter"), first_move("viewer")
+        assert t_presenter is not None
+        assert t_viewer is not None and t_viewer - t_presenter <= 1.0, (t_presenter, t_viewer)
+        assert sent["viewer"][-1][1] != start["viewer"]
+        # the viewer who turned following off kept its own tab and camera
+        loner.wait_for_timeout(1500)
+        assert loner.evaluate("() => window.__tabAt") is None
+        assert first_move("loner") is None
+        assert not server.log_errors()
+    finally:
+        server.stop()
+
+
+def time_now() -> float:
+    import time
+
+    return time.monotonic()

@@ -6,8 +6,9 @@
 Shared mode with a presenter key: every shared input starts disabled (in the shared state, so a fresh page shows
 them disabled), the presenter's browser alone gets them enabled (a per-connection update), and the
 :class:`~dashboard.access.GuiGuard` drops protected updates from anyone else before viser applies them. Each
-browser gets its own small "Presenter" panel (``client.gui``): the key box and Unlock button for viewers; the
-hand-over list and Release for the presenter. Nothing of the key is ever sent to a browser.
+browser gets its own small "Presenter?" folder (``client.gui``, collapsed): the key box and Unlock button for
+viewers; the hand-over list and Release for the presenter. Viewers follow the presenter's tabs, camera and
+expanded plot unless they turn it off (follow.py). Nothing of the key is ever sent to a browser.
 """
 from __future__ import annotations
 
@@ -25,6 +26,7 @@ from .remote import remote_source
 KEY_LABEL, UNLOCK_LABEL = "Presenter key", "Unlock"
 HANDOVER_LABEL, HANDOVER_BUTTON, RELEASE_BUTTON = "Hand control to", "Hand over", "Release control"
 NOBODY = "— nobody (release) —"
+PRESENTER_FOLDER = "Presenter?"
 # Masks the key box's characters (viser 1.1.1 has no password input). The <input> has a Mantine-generated id; its
 # row holds <label for=UUID>, hence :has() (Chromium 105+, Safari 15.4+, Firefox 121+). Sent to that browser only.
 _MASK_CSS = ('<style>div.mantine-Flex-root:has(label[for="{uuid}"]) input '
@@ -68,6 +70,7 @@ class SharedRoom:
         self.refuse_close_s = refuse_close_s
         self.protected, exempt = _input_uuids(server.gui, session.exempt_uuids())
         self.panels: dict = {}
+        self.follow = None  # dashboard/classroom/follow.py, with a presenter key
         self._lock = threading.RLock()
         self.guard = GuiGuard(server._websock_server, server.gui,
                               allowed=lock.is_presenter if lock is not None else None,
@@ -77,9 +80,18 @@ class SharedRoom:
             for uuid in self.protected:  # in the shared state: what every page (and a late joiner) starts with
                 server.gui._gui_input_handle_from_uuid[uuid].disabled = True
             lock.add_listener(self._control_moved)
+            from .follow import Follow
+
+            handles = session.plots.plot_handles()
+            self.follow = Follow(lock, tabs=list(handles), titles=lambda: [
+                h.figure.layout.get("title", {}).get("text", "") for h in handles.values()])
             session.may_control = lambda client: client is not None and lock.is_presenter(client.client_id)
         server.on_client_connect(self._connect)
         server.on_client_disconnect(self._disconnect)
+
+    def close(self) -> None:
+        if self.follow is not None:
+            self.follow.close()
 
     def _rejected(self, client_id, handle, value, reason) -> None:
         self.session.report_input_error(reason)
@@ -98,6 +110,8 @@ class SharedRoom:
         self.limiter.release(client.client_id)
         with self._lock:
             self.panels.pop(client.client_id, None)
+        if self.follow is not None:
+            self.follow.detach(client.client_id)
         if self.lock is not None:
             self.lock.release(client.client_id)
             self._refresh_handover()
@@ -134,7 +148,9 @@ class _Panel:
         # Guarded before its inputs exist: a crafted hand-over value ("browser #x", None) raised in the thread pool.
         GuiGuard(client._websock_connection, gui, send=lambda cid, msg: client._websock_connection.queue_message(msg),
                  exempt=(), on_rejected=lambda cid, h, v, reason: self._say(reason, prefix=""))
-        with gui.add_folder("Presenter", order=-100):
+        room.follow.attach(client, gui)
+        # collapsed: a viewer sees one small "Presenter?" row, not the key box (≈ 130 px at 720p)
+        with gui.add_folder(PRESENTER_FOLDER, order=-100, expand_by_default=False):
             self.role = gui.add_markdown("")
             self.key = gui.add_text(KEY_LABEL, "", hint="the key the presenter was given at start; never shared")
             self.mask = gui.add_html(_MASK_CSS.format(uuid=self.key._impl.uuid))
