@@ -313,6 +313,7 @@ class Session:
         self.refusals.clear()
         self.status.set(sweep="Diagrams: sweep: queued")
         self.plots.set_busy("sweep", True)
+        self.gears.hold()  # as for a point request: the diagrams do not wait behind 3D frames (scene3d.py)
         gen = self.lanes.sweep.submit("dashboard.jobs:sweep", req, key=("sweep", req))
         self.state.sweep_case = case
         self._settings_applied()

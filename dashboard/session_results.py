@@ -92,7 +92,9 @@ class ResultViews:
         self.plots.show_notable(st.sweep_runs)
         if not final:
             status.line.set(sweep="Diagrams: coarse sweep shown, refining…")
+            self.gears.hold()  # until the fine pass is drawn too (a hold lapses by itself after 5 s)
             return
+        self.gears.resume()
         status.show_progress(None)
         # the worker's own time for the sweep (the point lane's wall time would include the queue)
         how = " (a remembered result)" if ev.cached else f" in {ev.seconds:.1f} s"

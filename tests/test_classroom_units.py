@@ -457,3 +457,14 @@ def test_viser_push_race_is_absorbed():
             RuntimeError("other"))})()
         buf.push(_messages.GuiUpdateMessage("u2", {"value": 2.0}))
     loop.close()
+
+
+def test_a_private_lane_is_ready_only_once_a_solver_process_is():
+    """A sandbox opened while the solver processes compile shows the countdown (Session._start asks the lane)."""
+    sched = FairScheduler(2, FakeExecutor)
+    for ex in sched.executors:
+        ex.ready = threading.Event()
+    lane = sched.lane("c1", "point", lambda ev: None)
+    assert not lane.ready.is_set()
+    sched.executors[1].ready.set()
+    assert lane.ready.is_set()

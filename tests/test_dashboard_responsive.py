@@ -12,6 +12,7 @@ import pytest
 
 from dashboard.case_library import CaseLibrary
 from dashboard.session import Lanes, Session
+from dashboard.worker import Event
 from fake_gui import FakeClient, FakeGears, FakeGui, FakeLane
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -144,14 +145,35 @@ def _answer_latest(s, lane):
 
 def test_session_holds_the_animation_from_request_to_drawn_answer(make):
     s, gui, pl, gears = make()
-    assert gears.held and gears.holds == 1  # the first point request is on its way
+    assert gears.held and gears.holds == 2  # the first point request and the first sweep are on their way
     _answer_latest(s, pl)
     assert not gears.held
     gui.input("Speed Ω").user_sets(1.3, FakeClient())
     assert s.inbox.wait_idle()
-    assert gears.held and gears.holds == 2
+    assert gears.held and gears.holds == 3
     _answer_latest(s, pl)
     assert not gears.held and gears.responses  # drawn, then resumed
+
+
+def test_a_sweep_holds_the_animation_until_its_fine_pass_is_drawn(make):
+    import dataclasses
+
+    from dashboard.jobs import SweepRequest, sweep
+
+    s, gui, pl, gears = make()
+    _answer_latest(s, pl)
+    gui.input("Apply sweep settings").user_clicks(FakeClient())
+    assert s.inbox.wait_idle()
+    assert gears.held
+    sl = s.lanes.sweep
+    gen, _, _ = sl.jobs[-1]
+    bundle = sweep(SweepRequest(s.case, 0.8, 1.4, 6, "forward", False), None)
+    sl.on_event(Event("partial", gen=gen, result=dataclasses.replace(bundle, final=False)))
+    assert s.inbox.wait_idle()
+    assert gears.held  # the coarse pass is drawn, the fine one is on its way
+    sl.answer(gen, bundle)
+    assert s.inbox.wait_idle()
+    assert not gears.held
 
 
 # --- warm at first start ------------------------------------------------------------------------------------------

@@ -271,6 +271,18 @@ class FairScheduler:
                 close()
 
 
+class _AnyReady:
+    """``is_set()`` while at least one of the scheduler's executors has its solver process ready (a private
+    sandbox opened while the solver processes still compile shows the countdown, as the shared mode does)."""
+
+    def __init__(self, scheduler: FairScheduler):
+        self._sched = scheduler
+
+    def is_set(self) -> bool:
+        flags = [getattr(ex, "ready", None) for ex in self._sched.executors]
+        return any(f is None or f.is_set() for f in flags)
+
+
 class ScheduledLane:
     """A per-client lane with the ``SolverWorker`` interface, backed by a :class:`FairScheduler`."""
 
@@ -286,8 +298,7 @@ class ScheduledLane:
         self._lock = threading.Lock()
         self.closed = False
         self.restarts = 0
-        self.ready = threading.Event()
-        self.ready.set()
+        self.ready = _AnyReady(scheduler)  # the session's "compiling the solver, N s left" while none is
 
     @property
     def latest_gen(self) -> int:
