@@ -28,6 +28,7 @@ from .panels.controls import ControlsPanel
 from .panels.exports import ExportsPanel, ExportSnapshot, export_files
 from .panels.field_marks import FieldMarks
 from .panels.page import add_page_fixes
+from .panels.phone import add_phone_layout
 from .panels.plots import PlotsPanel
 from .panels.status import StatusPanel
 from .presentation import Presentation
@@ -88,6 +89,7 @@ class Session:
         gui.add_markdown("**spurdyn** · spur gear pair with backlash, mesh stiffness and profile errors "
                          "(Bonori & Pellicano 2007)")
         add_page_fixes(gui)
+        add_phone_layout(gui)
         self.status = StatusPanel(gui)
         self.marks = FieldMarks(gui)
         self.controls = ControlsPanel(gui, presets=library.names(), settings=settings, on_change=self._user_change)

@@ -45,7 +45,7 @@ def pw():
             if cameras is not None:  # (monotonic time, position) of each camera message the page sends
                 page.on("websocket", lambda ws: ws.on("framesent", lambda data: _camera_sent(cameras, data)))
             page.goto(url)
-            page.wait_for_function("() => document.body.innerText.includes('sweep done')", timeout=240_000)
+            page.wait_for_function("() => document.body.textContent.includes('sweep done')", timeout=240_000)
             page.wait_for_function(f"() => (document.querySelector('{PLOT_PATH}')?.getAttribute('d') || '')"
                                    ".length > 100")
             return page
@@ -184,3 +184,22 @@ def time_now() -> float:
     import time
 
     return time.monotonic()
+
+
+@pytest.mark.timeout(400)
+def test_phone_layout_shows_a_plot_in_the_first_screen(pw):
+    server = bench_load.Server("--no-animation")
+    try:
+        page = pw(server.url, width=390, height=844, is_mobile=True, has_touch=True)
+        page.wait_for_function("""() => Array.from(document.querySelectorAll('.js-plotly-plot'))
+            .some((p) => { const r = p.getBoundingClientRect(); return r.height > 150 && r.bottom <= innerHeight; })""",
+                               timeout=30_000)
+        plot = page.locator(".js-plotly-plot").first
+        assert plot.evaluate(SEEN_JS)
+        box, canvas = plot.bounding_box(), page.locator("canvas").first.bounding_box()
+        assert box["width"] >= 330  # the plot spans the phone's width
+        assert canvas["y"] >= box["y"] + box["height"] - 1 and canvas["height"] >= 200  # the 3D view below
+        assert not page.locator("label", has_text="Torque (N m)").first.is_visible()  # view-only
+        page.screenshot(path=str(Path(tempfile.gettempdir()) / "spurdyn-phone-390x844.png"))
+    finally:
+        server.stop()

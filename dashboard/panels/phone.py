@@ -1,0 +1,55 @@
+"""The phone layout (a window at most ``PHONE_MAX_PX`` wide, e.g. 390×844): stacked and view-only, the plots first,
+the 3D view below.
+
+viser 1.1.1 shows a narrow window as one floating sheet over the 3D canvas: the control panel's widgets, then the
+docked plot panels as collapsed sections at its end (≈ 1500 px down), the controls covering the gears. It has no
+option for another arrangement, so a page rule (a CSS media query: desktop windows are untouched) rearranges
+viser's own elements, found by structure, not by its generated class names:
+
+* the sheet (the floating Paper holding the scroll area) spans the top ``SHEET_VH`` of the window, the 3D canvas
+  the rest below it;
+* in the sheet, the column that holds the controls and the plot sections shows the sections only (view-only: a
+  phone in a lecture watches; the controls stay on the presenter's machine), the plots first;
+* a constant script opens each plot section once (viser starts them collapsed on a phone; the reader may close
+  one again).
+
+Constant code: nothing from a client goes into it. Assumption: viser 1.1.1's mobile DOM (the sheet is the
+``mantine-Paper-root`` whose child holds ``mantine-ScrollArea-root``; the plot sections are ``mantine-Tabs-root``
+elements in the sheet's column, each a ``role=button`` header with ``aria-expanded`` and a body); a browser test checks a plot is in the first screen.
+"""
+from __future__ import annotations
+
+import html
+
+PHONE_MAX_PX = 600
+SHEET_VH = 62
+
+_SHEET = "div.mantine-Paper-root:has(> div > .mantine-ScrollArea-root)"
+_COLUMN = f"{_SHEET} div:has(> div > .mantine-Tabs-root)"  # the controls' grid and the plot sections' block
+_CSS = (
+    f"@media (max-width: {PHONE_MAX_PX}px) {{"
+    f"{_SHEET}{{position:fixed!important;left:0!important;top:0!important;right:0!important;"
+    f"width:100vw!important;max-width:100vw!important;height:{SHEET_VH}vh!important;max-height:{SHEET_VH}vh!important;"
+    "transform:none!important;border-radius:0!important;z-index:10}"
+    # viser's column is 20 em; the scroll area's content grows with what it holds, so the window's width, not 100 %
+    f"{_SHEET} .mantine-ScrollArea-content > div{{width:calc(100vw - 12px)!important}}"
+    f"div:has(> canvas):not(.mantine-Paper-root *){{position:fixed!important;left:0!important;top:{SHEET_VH}vh!important;width:100vw!important;"
+    f"height:{100 - SHEET_VH}vh!important}}"
+    f"{_COLUMN} > *:not(:has(> .mantine-Tabs-root)){{display:none!important}}"
+    "}"
+)
+_JS = (
+    "if(!window.__spurdynPhone){window.__spurdynPhone=1;var opened=new WeakSet();"
+    f"var q=window.matchMedia('(max-width: {PHONE_MAX_PX}px)');"
+    "setInterval(function(){if(!q.matches)return;"
+    "document.querySelectorAll('.mantine-ScrollArea-root .mantine-Tabs-root').forEach(function(t){"
+    "if(opened.has(t))return;var b=t.querySelector('[role=button][aria-expanded]');if(!b)return;opened.add(t);"
+    "if(b.getAttribute('aria-expanded')==='false'){b.click();"
+    "setTimeout(function(){if(b.getAttribute('aria-expanded')!=='true')opened.delete(t);},400);}});},500);}"
+)
+
+
+def add_phone_layout(gui):
+    """The rule and the script (returns the handle)."""
+    return gui.add_html(f"<style>{_CSS}</style>"
+                        f'<img alt="" src="data:," style="display:none" onerror="{html.escape(_JS, quote=True)}">')
