@@ -14,6 +14,9 @@ the same run (and as the ratio on/off):
   websocket readers and the animation on (per reader: the slope);
 - websocket bytes per update and of the first load.
 ``--root DIR`` serves another checkout (e.g. a worktree of an older commit) to compare before/after.
+``--lecture`` measures the lecture hall instead (benchmarks/lecture_timings.py): presenter → viewer redraw with
+``--viewers N`` (one browser + raw clients) and torque → amplitude–frequency redraw (coarse, then fine), the
+animation on and off.
 Load on a shared machine moves every figure: the load average is printed with them.
 """
 from __future__ import annotations
@@ -175,7 +178,11 @@ def main() -> int:
     ap.add_argument("--idle-s", type=float, default=20.0)
     ap.add_argument("--readers", default="1,5,10", help="raw websocket reader counts for the CPU figure ('' skips)")
     ap.add_argument("--root", default=str(ROOT), help="the checkout whose run_dashboard.py is served")
+    ap.add_argument("--lecture", action="store_true", help="the lecture-hall timings instead (lecture_timings.py)")
+    ap.add_argument("--viewers", type=int, default=10, help="--lecture: viewers (1 browser + raw clients)")
     args = ap.parse_args()
+    if args.lecture:
+        return lecture(args)
     import asyncio
 
     from playwright.sync_api import sync_playwright
@@ -259,6 +266,21 @@ def main() -> int:
         print(f"server CPU with the animation on and N raw websocket readers (no browser): {line}; "
               f"{slope:.2f} % of a core per reader")
     print(f"server memory (RSS, server + 2 solver processes): {res['mem']:.0f} MB")
+    return 0
+
+
+def lecture(args) -> int:
+    sys.path.insert(0, str(ROOT / "tests"))
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import lecture_timings
+
+    results = {}
+    for mode in ("on", "off"):
+        results[mode] = lecture_timings.run(viewers=args.viewers, clicks=args.clicks, animation=mode == "on", log=log)
+        log(f"animation {mode} done")
+    print(f"machine: {os.cpu_count()} cores; served from {ROOT}")
+    for line in lecture_timings.report(results, args.viewers):
+        print(line)
     return 0
 
 

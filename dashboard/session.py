@@ -41,7 +41,7 @@ from .state import Inbox, SessionState
 from .warmup_status import WarmupStatus
 from .worker import SolverWorker
 
-SWEEP_DEBOUNCE_S = 0.6  # a case change restarts the sweep only after the sliders rest this long
+SWEEP_DEBOUNCE_S = 0.25  # a case change restarts the sweep once the sliders rest this long (a drag sends every 50 ms)
 # The slider values a grade or a new gear set keeps as the widgets show them (they change tolerance / seed only)
 _KEPT_ON_REDRAW = tuple(p.key for p in SETTINGS if p.change in ("case", "speed") and p.key not in
                         ("tolerance_um", "seed"))

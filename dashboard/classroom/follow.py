@@ -112,6 +112,7 @@ class Follow:
         follow.on_update(lambda ev: self._push(v, camera=True) if follow.value else None)
         client.camera.on_update(lambda cam: self._camera(client.client_id, cam))
         self.show_role(client.client_id)
+        self._push(v, camera=True)  # a late joiner starts where the presenter is
 
     def detach(self, client_id) -> None:
         with self._mutex:
