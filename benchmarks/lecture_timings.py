@@ -8,6 +8,8 @@ timestamps its own redraws. One clock: Date.now() in the page, time.time() here 
 
 * presenter → viewer: the presenter sets a new speed; the browser's time-history line changes (its title names the
   new speed); the raw viewers' arrival of that figure is the server's fan-out, measured beside it.
+* follow: the presenter's tab report and camera message -> the browser viewer's tab selected, its own camera
+  message with the new pose (the browser reports its camera as it moves).
 * torque → amplitude–frequency: the presenter sets a new torque; the diagram's title turns "(refining…)" (the
   coarse pass, after the case-change debounce of 0.6 s) and then back (the fine pass).
 """
@@ -53,7 +55,7 @@ def run(*, viewers: int = 10, clicks: int = 8, torques: int = 4, animation: bool
     args = ("--mode", "shared") + (() if animation else ("--no-animation",))
     server = bench_load.Server(*args, env={"SPURDYN_PRESENTER_KEY": KEY})
     loop = vc.Loop()
-    out = {"th": [], "fanout": [], "coarse": [], "fine": [], "coarse_raw": [], "fine_raw": [],
+    out = {"th": [], "fanout": [], "tab": [], "camera": [], "coarse": [], "fine": [], "coarse_raw": [], "fine_raw": [],
            "loads": [os.getloadavg()[0]]}
     try:
         raws = vc.connect_many(loop, server.url, max(1, viewers))  # presenter + viewers - 1 raw ones
@@ -67,6 +69,8 @@ def run(*, viewers: int = 10, clicks: int = 8, torques: int = 4, animation: bool
                                                        viewport={"width": 1600, "height": 900})
             page = ctx.pages[0]
             page.set_default_timeout(120_000)
+            cams: list = []  # (time.time(), position) of each camera message the browser sends
+            page.on("websocket", lambda ws: ws.on("framesent", lambda data: _camera_sent(cams, data)))
             page.goto(server.url)
             page.wait_for_function("() => document.body.textContent.includes('sweep done')", timeout=300_000)
             time.sleep(2.0)
@@ -90,6 +94,7 @@ def run(*, viewers: int = 10, clicks: int = 8, torques: int = 4, animation: bool
                         out["fanout"].append(1e3 * (hit - t_perf))
                 out["loads"].append(os.getloadavg()[0])
                 time.sleep(1.5)
+            out["tab"], out["camera"] = follow_latencies(page, loop, presenter, cams, n=max(3, clicks // 2), log=log)
             torque_uuid = presenter.find(TORQUE_LABEL).uuid
             for k in range(torques):
                 page.evaluate(ARM_JS, "")
@@ -118,6 +123,58 @@ def run(*, viewers: int = 10, clicks: int = 8, torques: int = 4, animation: bool
     return out
 
 
+TAB_ARM_JS = """(label) => { window.__tabAt = null; const tab = document.querySelector(`[role=tab][title="${label}"]`);
+    new MutationObserver(() => { if (window.__tabAt === null && tab.getAttribute('aria-selected') === 'true')
+        window.__tabAt = Date.now(); }).observe(tab, {attributes: true}); }"""
+
+
+def _camera_sent(log, data) -> None:
+    import msgspec
+
+    try:
+        msg = msgspec.msgpack.decode(data)
+    except Exception:
+        return
+    if isinstance(msg, dict) and msg.get("type") == "ViewerCameraMessage":
+        log.append((time.time(), tuple(round(x, 5) for x in msg["position"])))
+
+
+def follow_latencies(page, loop, presenter, cams, *, n: int, log=print) -> tuple[list, list]:
+    """The browser viewer follows the (raw) presenter: ms from the presenter's tab report to the viewer's tab
+    selected, and from the presenter's camera message to the viewer's own camera message with the new pose."""
+    from dashboard.classroom.follow import REPORT_LABEL
+
+    report = presenter.find(REPORT_LABEL).uuid
+    tabs, cams_ms = [], []
+    for i in range(n):
+        label = ("Phase portrait", "Spectrum", "Time history")[i % 3]
+        page.evaluate(TAB_ARM_JS, label)
+        t = time.time()
+        loop.run(presenter.set_value(report, f"{label}|Amplitude–frequency#"))
+        try:
+            page.wait_for_function("() => window.__tabAt !== null", timeout=30_000)
+            tabs.append(page.evaluate("() => window.__tabAt") - 1e3 * t)
+        except Exception:
+            log(f"  tab {label}: the viewer did not follow within 30 s")
+        msg = vc.camera_message()
+        msg["position"] = (0.3 * (i + 1), -0.4, 0.35 + 0.05 * i)
+        msg["look_at"] = (0.05, 0.0, 0.0)
+        before = cams[-1][1] if cams else None
+        t = time.time()
+        loop.run(presenter.send(msg))
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            page.wait_for_timeout(50)
+            hit = next((tc for tc, pos in cams if tc >= t and pos != before), None)
+            if hit is not None:
+                cams_ms.append(1e3 * (hit - t))
+                break
+        else:
+            log(f"  camera {i}: the viewer's camera did not move within 30 s")
+        time.sleep(1.0)
+    return tabs, cams_ms
+
+
 def report(results: dict, viewers: int) -> list[str]:
     """The printed lines: each mode, then the ratio on/off."""
     lines = []
@@ -126,6 +183,8 @@ def report(results: dict, viewers: int) -> list[str]:
                      f"websocket clients; load average {min(r['loads']):.1f}-{max(r['loads']):.1f}):")
         lines.append(f"  presenter speed change -> browser viewer's time history redrawn: {_stats(r['th'])}")
         lines.append(f"  the same figure's arrival at the raw viewers (server fan-out): {_stats(r['fanout'])}")
+        lines.append(f"  follow: presenter's tab -> viewer's tab {_stats(r['tab'])}; presenter's camera -> "
+                     f"viewer's camera {_stats(r['camera'])}")
         lines.append(f"  torque change -> amplitude-frequency coarse pass in the browser: {_stats(r['coarse'])}; "
                      f"fine pass: {_stats(r['fine'])}")
         lines.append(f"  (at a raw viewer: coarse {_stats(r['coarse_raw'])}; fine {_stats(r['fine_raw'])})")

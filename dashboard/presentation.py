@@ -5,13 +5,14 @@ What it changes, all from here:
   Okabe–Ito colours without yellow), every plot redrawn from its figure as built;
 * the layout (:class:`Layout`): a narrower control panel, a wider plot column, flatter plots, so at 1280×720 the
   time history, the amplitude–frequency diagram with its speed picker and the gears are all on screen;
-* the expanded plot: viser opens a plot in a Mantine modal of 780 px with the figure's own fonts; a page rule
-  widens that modal to nearly the window (the figure's fonts are already the large ones).
+* the expanded plot: viser opens a plot in a Mantine modal of 780 px with the figure's own fonts; a page script
+  widens that modal to nearly the window (the figure's fonts are already the large ones), in both modes.
 
 In the shared mode the toggle is one of the shared inputs (the presenter's choice, protected like the others).
 """
 from __future__ import annotations
 
+import html
 from dataclasses import dataclass
 
 from .figures.style import PRESENT, SCREEN
@@ -42,9 +43,16 @@ PRESENT_LAYOUT = Layout(True, 420, 430, {"Time history": 0.56, "Phase portrait":
                                          "Amplitude–frequency": 1.05, "Bifurcation": 1.05})
 
 # viser's "expand plot" modal (Mantine size xl, 780 px) made nearly full screen: as wide as the window allows while
-# the plot (height = width × aspect) still fits its height. Constant CSS: nothing from a client goes into it.
-EXPAND_CSS = ("<style>.mantine-Modal-content:has(.js-plotly-plot){flex:0 0 min(96vw,calc(88vh / 0.5))!important;"
-              "max-width:none!important}</style>")
+# the plot (height = width × its aspect) still fits the window's height; the aspect is read off the plot in the
+# modal (a script: CSS cannot know it). Constant code: nothing from a client goes into it.
+_EXPAND_JS = ("if(!window.__spurdynExpand){window.__spurdynExpand=1;setInterval(function(){"
+              "document.querySelectorAll('.mantine-Modal-content').forEach(function(m){"
+              "var p=m.querySelector('.js-plotly-plot');if(!p)return;var r=p.getBoundingClientRect();"
+              "if(!r.width)return;var a=r.height/r.width;"
+              "var w=Math.floor(Math.min(0.96*innerWidth,(0.86*innerHeight-70)/a));"
+              "if(Math.abs(parseFloat(m.style.flexBasis||0)-w)>2){m.style.flex='0 0 '+w+'px';m.style.maxWidth='none';}"
+              "});},300);}")
+EXPAND_HTML = f'<img alt="" src="data:," style="display:none" onerror="{html.escape(_EXPAND_JS, quote=True)}">'
 
 
 class Presentation:
@@ -61,7 +69,7 @@ class Presentation:
         self.gui, self.plots = gui, plots
         self.toggle = gui.add_checkbox(LABEL, on, hint="large text, thick lines, colour-blind-safe colours, "
                                                         "a layout for a 1280×720 projector")
-        self._css = gui.add_html(EXPAND_CSS)
+        self._expand = gui.add_html(EXPAND_HTML)
         self.on = False  # the panels start in the screen layout (app.py, PlotsPanel)
         self.apply(on)
 
