@@ -117,11 +117,12 @@ def test_presentation_mode_at_1280x720(pw):
             plot.first.locator("xpath=..").locator("button").first.click()
             modal = page.locator(".mantine-Modal-content .js-plotly-plot")
             modal.wait_for()
+            # the page script sizes the modal from the plot's aspect: whole on screen, larger than the panel's
             page.wait_for_function("() => { const r = document.querySelector('.mantine-Modal-content .js-plotly-plot')"
-                                   ".getBoundingClientRect(); return r.width > 0.55 * innerWidth || "
-                                   "r.height > 0.6 * innerHeight; }", timeout=10_000)
+                                   ".getBoundingClientRect(); return r.top >= 0 && r.bottom <= innerHeight && "
+                                   "(r.width > 0.7 * innerWidth || r.height > 0.65 * innerHeight); }", timeout=10_000)
             box = modal.bounding_box()
-            assert box["y"] >= 0 and box["y"] + box["height"] <= 720 + 1, (tab, box)
+            assert box["width"] > 460 and box["height"] > 460, (tab, box)  # the panels show 430-460 px wide
             sizes = modal.evaluate("(p) => Array.from(p.querySelectorAll('g[class$=\"tick\"] text'))"
                                    ".map((t) => parseFloat(getComputedStyle(t).fontSize))")
             assert sizes and min(sizes) >= 16, (tab, sizes)
