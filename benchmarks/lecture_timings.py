@@ -70,7 +70,7 @@ def run(*, viewers: int = 10, clicks: int = 8, torques: int = 4, animation: bool
             page = ctx.pages[0]
             page.set_default_timeout(120_000)
             cams: list = []  # (time.time(), position) of each camera message the browser sends
-            page.on("websocket", lambda ws: ws.on("framesent", lambda data: _camera_sent(cams, data)))
+            page.on("websocket", lambda ws: ws.on("framesent", lambda data: camera_sent(cams, data)))
             page.goto(server.url)
             page.wait_for_function("() => document.body.textContent.includes('sweep done')", timeout=300_000)
             time.sleep(2.0)
@@ -123,12 +123,14 @@ def run(*, viewers: int = 10, clicks: int = 8, torques: int = 4, animation: bool
     return out
 
 
+# Date.now() (one clock for every page on this machine) when the tab ``label`` of this page became the selected one
 TAB_ARM_JS = """(label) => { window.__tabAt = null; const tab = document.querySelector(`[role=tab][title="${label}"]`);
     new MutationObserver(() => { if (window.__tabAt === null && tab.getAttribute('aria-selected') === 'true')
         window.__tabAt = Date.now(); }).observe(tab, {attributes: true}); }"""
 
 
-def _camera_sent(log, data) -> None:
+def camera_sent(log, data) -> None:
+    """Record (time.time(), position) of a camera message a page sent (Playwright's framesent)."""
     import msgspec
 
     try:

@@ -10,6 +10,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import bench_load  # noqa: E402
+from lecture_timings import TAB_ARM_JS as TAB_WATCH_JS, camera_sent  # noqa: E402
 
 pytestmark = [pytest.mark.browser]
 if not Path(bench_load.CHROMIUM).exists():
@@ -42,8 +43,8 @@ def pw():
             ctxs.append(ctx)
             page = ctx.pages[0]
             page.set_default_timeout(120_000)
-            if cameras is not None:  # (monotonic time, position) of each camera message the page sends
-                page.on("websocket", lambda ws: ws.on("framesent", lambda data: _camera_sent(cameras, data)))
+            if cameras is not None:  # (time.time(), position) of each camera message the page sends
+                page.on("websocket", lambda ws: ws.on("framesent", lambda data: camera_sent(cameras, data)))
             page.goto(url)
             page.wait_for_function("() => document.body.textContent.includes('sweep done')", timeout=240_000)
             page.wait_for_function(f"() => (document.querySelector('{PLOT_PATH}')?.getAttribute('d') || '')"
@@ -52,19 +53,6 @@ def pw():
         yield open_page
         for ctx in ctxs:
             ctx.close()
-
-
-def _camera_sent(log, data) -> None:
-    import time
-
-    import msgspec
-
-    try:
-        msg = msgspec.msgpack.decode(data)
-    except Exception:
-        return
-    if isinstance(msg, dict) and msg.get("type") == "ViewerCameraMessage":
-        log.append((time.monotonic(), tuple(round(x, 5) for x in msg["position"])))
 
 
 def _field(page, label):
@@ -139,10 +127,6 @@ def test_presentation_mode_at_1280x720(pw):
 
 KEY = "lect-hall-key-2026"
 FOLLOW_BOUND_MS = 15_000  # "it follows at all": a bound for a loaded machine, not the latency target
-# Date.now() (one clock for every page on this machine) when a tab of this page became the selected one
-TAB_WATCH_JS = """(label) => { window.__tabAt = null; const tab = document.querySelector(`[role=tab][title="${label}"]`);
-    new MutationObserver(() => { if (window.__tabAt === null && tab.getAttribute('aria-selected') === 'true')
-        window.__tabAt = Date.now(); }).observe(tab, {attributes: true}); }"""
 
 
 def _unlock(page) -> None:
@@ -214,7 +198,7 @@ def test_viewers_follow_the_presenters_tab_camera_and_expanded_plot(pw):
 def time_now() -> float:
     import time
 
-    return time.monotonic()
+    return time.time()  # the clock camera_sent stamps with
 
 
 @pytest.mark.timeout(400)

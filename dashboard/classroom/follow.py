@@ -8,7 +8,7 @@ plot live in each browser. What crosses the wire here:
   (a drag sends ~60 camera messages a second; the newest pose wins).
 * **tabs and expanded plot**: no message carries them, so a constant script on each page (installed through a
   hidden image's ``onerror``, as in dashboard/panels/page.py) writes what is open into a hidden per-client text
-  input, four times a second when it changed: ``"tab|tab#expanded title"``. The server reads the presenter's
+  input, ten times a second when it changed: ``"tab|tab#expanded title"``. The server reads the presenter's
   only, keeps only labels it knows (:meth:`Follow.parse`: a report is data, bounded by the firewall's text limit),
   and sends each follower a command the same way (a hidden HTML element whose image runs
   ``__spurdynFollowApply`` with the known labels, JSON-encoded and HTML-escaped).
@@ -31,8 +31,9 @@ EXPANDED_CHARS = 40  # the expanded plot is named by the start of its title
 
 # The page's script. Constant: the only server value in it is the report input's uuid, set before it as a JSON
 # string. It finds the input by its label (viser gives the <label> for=uuid), sets it the way React notices (the
-# native value setter, then an input event) and polls every 250 ms. A dock tab activates on pointer gestures or
-# the Enter key (viser's dock/gestures.ts), not on a synthetic click: the follower's page gets an Enter.
+# native value setter, then an input event) and polls every 100 ms (a report is sent only when it changed). A dock
+# tab activates on pointer gestures or the Enter key (viser's dock/gestures.ts), not on a synthetic click: the
+# follower's page gets an Enter.
 _SCRIPT = (
     "window.__spurdynFollowU=U;"
     "if(!window.__spurdynFollow){window.__spurdynFollow=1;var last='';"
@@ -44,7 +45,7 @@ _SCRIPT = (
     ".map(function(t){return t.getAttribute('title')||t.textContent;});var v=tabs.join('|')+'#'+expanded();"
     "var i=input();if(v===last||!i)return;last=v;"
     "Object.getOwnPropertyDescriptor(HTMLInputElement.prototype,'value').set.call(i,v);"
-    "i.dispatchEvent(new Event('input',{bubbles:true}));},250);"
+    "i.dispatchEvent(new Event('input',{bubbles:true}));},100);"
     "window.__spurdynFollowApply=function(tabs,exp){tabs.forEach(function(t){"
     "var e=document.querySelector('[role=tab][title=\"'+CSS.escape(t)+'\"]');"
     "if(e&&e.getAttribute('aria-selected')!=='true')"
@@ -53,7 +54,8 @@ _SCRIPT = (
     "var close=document.querySelector('.mantine-Modal-content .mantine-Modal-close');"
     "if(close){close.click();}"
     "if(exp){setTimeout(function(){var p=Array.from(document.querySelectorAll('.js-plotly-plot')).find("
-    "function(q){var g=q.querySelector('.gtitle');return g&&g.textContent.slice(0," + str(EXPANDED_CHARS) + ")===exp;});"
+    "function(q){var g=q.querySelector('.gtitle');"
+    "return g&&g.textContent.slice(0," + str(EXPANDED_CHARS) + ")===exp;});"
     "var box=p&&p.parentElement;if(!box)return;"
     "box.dispatchEvent(new MouseEvent('mouseover',{bubbles:true,relatedTarget:document.body}));"
     "setTimeout(function(){var b=box.querySelector('button');if(b)b.click();},50);},close?300:0);}};}"
@@ -154,9 +156,11 @@ class Follow:
         if self.lock.is_presenter(v.client.client_id) or not v.follow.value:
             return
         tabs, expanded = self.view
-        v.seq += 1  # new content each time: the image is rebuilt and its handler runs again
-        js = f"window.__spurdynFollowApply&&__spurdynFollowApply({json.dumps(list(tabs))},{json.dumps(expanded)});"
-        v.command.content = _image(js + f"/*{v.seq}*/")
+        if tabs or expanded:  # nothing reported yet: nothing to follow
+            v.seq += 1  # new content each time: the image is rebuilt and its handler runs again
+            js = (f"window.__spurdynFollowApply&&__spurdynFollowApply({json.dumps(list(tabs))},"
+                  f"{json.dumps(expanded)});")
+            v.command.content = _image(js + f"/*{v.seq}*/")
         if camera and self._pose is not None:
             self._set_camera(v, self._pose)
 

@@ -15,7 +15,8 @@ viser's own elements, found by structure, not by its generated class names:
 
 Constant code: nothing from a client goes into it. Assumption: viser 1.1.1's mobile DOM (the sheet is the
 ``mantine-Paper-root`` whose child holds ``mantine-ScrollArea-root``; the plot sections are ``mantine-Tabs-root``
-elements in the sheet's column, each a ``role=button`` header with ``aria-expanded`` and a body); a browser test checks a plot is in the first screen.
+elements in the sheet's column, each a ``role=button`` header with ``aria-expanded`` and a body); a browser test
+checks a plot is in the first screen.
 """
 from __future__ import annotations
 
@@ -33,7 +34,8 @@ _CSS = (
     "transform:none!important;border-radius:0!important;z-index:10}"
     # viser's column is 20 em; the scroll area's content grows with what it holds, so the window's width, not 100 %
     f"{_SHEET} .mantine-ScrollArea-content > div{{width:calc(100vw - 12px)!important}}"
-    f"div:has(> canvas):not(.mantine-Paper-root *){{position:fixed!important;left:0!important;top:{SHEET_VH}vh!important;width:100vw!important;"
+    f"div:has(> canvas):not(.mantine-Paper-root *){{position:fixed!important;left:0!important;"
+    f"top:{SHEET_VH}vh!important;width:100vw!important;"
     f"height:{100 - SHEET_VH}vh!important}}"
     f"{_COLUMN} > *:not(:has(> .mantine-Tabs-root)){{display:none!important}}"
     "}"
