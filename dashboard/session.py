@@ -28,8 +28,10 @@ from .panels.controls import ControlsPanel
 from .panels.exports import ExportsPanel, ExportSnapshot, export_files
 from .panels.field_marks import FieldMarks
 from .panels.page import add_page_fixes
+from .panels.phone import add_phone_layout
 from .panels.plots import PlotsPanel
 from .panels.status import StatusPanel
+from .presentation import Presentation
 from .params import BY_KEY, SETTINGS
 from .scene3d import GearScene
 from .session_refusals import PICKER_FIELD, Refusals
@@ -40,7 +42,7 @@ from .state import Inbox, SessionState
 from .warmup_status import WarmupStatus
 from .worker import SolverWorker
 
-SWEEP_DEBOUNCE_S = 0.6  # a case change restarts the sweep only after the sliders rest this long
+SWEEP_DEBOUNCE_S = 0.25  # a case change restarts the sweep once the sliders rest this long (a drag sends every 50 ms)
 # The slider values a grade or a new gear set keeps as the widgets show them (they change tolerance / seed only)
 _KEPT_ON_REDRAW = tuple(p.key for p in SETTINGS if p.change in ("case", "speed") and p.key not in
                         ("tolerance_um", "seed"))
@@ -63,10 +65,11 @@ class Session:
         view: sweep settings from an exported setting file (``sweep_*`` keys).
         flush: sends queued messages now (``server.flush``), so the time history travels alone.
         gears: the 3D view (tests pass a fake); a :class:`GearScene` on ``scene`` by default.
+        present: start in presentation mode (dashboard/presentation.py).
     """
 
     def __init__(self, *, gui, scene, atomic, library: CaseLibrary, preset: str, speed: float, lanes_factory,
-                 animation: bool = True, view: dict | None = None, flush=None, gears=None):
+                 animation: bool = True, view: dict | None = None, flush=None, gears=None, present: bool = False):
         self.library = library
         self.may_control = None  # set by the shared room when a presenter key guards the controls
         self.on_settings = None  # set when a state file keeps the settings
@@ -87,6 +90,7 @@ class Session:
         gui.add_markdown("**spurdyn** · spur gear pair with backlash, mesh stiffness and profile errors "
                          "(Bonori & Pellicano 2007)")
         add_page_fixes(gui)
+        add_phone_layout(gui)
         self.status = StatusPanel(gui)
         self.marks = FieldMarks(gui)
         self.controls = ControlsPanel(gui, presets=library.names(), settings=settings, on_change=self._user_change)
@@ -94,6 +98,7 @@ class Session:
         self.exports = ExportsPanel(gui, on_export=lambda kind, client: self.inbox.post(self._export, kind, client))
         self.plots = PlotsPanel(gui, speed=settings.speed, on_goto_speed=self._user_goto_speed,
                                 on_section=self._user_section)
+        self.presentation = Presentation(gui, self.plots, on=present, on_toggle=self._user_present)
         self.gears = gears if gears is not None else GearScene(scene, atomic=atomic)
         self.gears.animate = animation
         self.controls.widgets["animate"].value = animation
@@ -146,6 +151,12 @@ class Session:
         if self._allowed(client):
             jobs = self.results.section
             self.inbox.post(jobs.run if action == "run" else jobs.cancel)
+
+    def _user_present(self, client) -> None:
+        if self._allowed(client):
+            self.inbox.post(lambda: self.presentation.apply(self.presentation.toggle.value))
+        else:
+            self.inbox.post(self.presentation.snap_back)
 
     def _user_goto_speed(self, speed, client) -> None:
         if self._allowed(client):
@@ -316,6 +327,7 @@ class Session:
         self.refusals.clear()
         self.status.set(sweep="Diagrams: sweep: queued")
         self.plots.set_busy("sweep", True)
+        self.gears.hold()  # as for a point request: the diagrams do not wait behind 3D frames (scene3d.py)
         gen = self.lanes.sweep.submit("dashboard.jobs:sweep", req, key=("sweep", req))
         self.state.sweep_case = case
         self._settings_applied()

@@ -1,0 +1,220 @@
+"""The lecture hall in real browsers (headless Chromium via Playwright, /usr/bin/chromium, animation off):
+presentation mode at 1280×720, viewers following the presenter, the phone layout."""
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import bench_load  # noqa: E402
+from lecture_timings import TAB_ARM_JS as TAB_WATCH_JS, camera_sent  # noqa: E402
+
+pytestmark = [pytest.mark.browser]
+if not Path(bench_load.CHROMIUM).exists():
+    pytest.skip("needs /usr/bin/chromium", allow_module_level=True)
+sync_api = pytest.importorskip("playwright.sync_api")
+PLOT_PATH = ".js-plotly-plot .scatterlayer path.js-line"
+
+# Every tick label of every plot (hidden tabs included: they stay mounted), with its rendered font size.
+TICKS_JS = """() => Array.from(document.querySelectorAll('.js-plotly-plot')).map((p) => ({
+    title: p.querySelector('.gtitle')?.textContent || '',
+    sizes: Array.from(p.querySelectorAll('g[class$="tick"] text, g[class$="tick2"] text'))
+        .map((t) => parseFloat(getComputedStyle(t).fontSize)) }))"""
+# Whether an element is on screen and not covered or scrolled away: the topmost element at its centre is it.
+SEEN_JS = """(el) => { const r = el.getBoundingClientRect();
+    if (r.width <= 0 || r.bottom > innerHeight || r.right > innerWidth || r.top < 0 || r.left < 0) return false;
+    const top = document.elementFromPoint(r.x + r.width / 2, r.y + r.height / 2);
+    return top !== null && (el === top || el.contains(top) || top.contains(el)); }"""
+
+
+@pytest.fixture(scope="module")
+def pw():
+    with sync_api.sync_playwright() as p:
+        ctxs = []
+
+        def open_page(url, width=1280, height=720, cameras=None, **kw):
+            ctx = p.chromium.launch_persistent_context(tempfile.mkdtemp(prefix="spurdyn-lec-"),
+                                                       executable_path=bench_load.CHROMIUM, headless=True,
+                                                       args=bench_load.BROWSER_ARGS,
+                                                       viewport={"width": width, "height": height}, **kw)
+            ctxs.append(ctx)
+            page = ctx.pages[0]
+            page.set_default_timeout(120_000)
+            if cameras is not None:  # (time.time(), position) of each camera message the page sends
+                page.on("websocket", lambda ws: ws.on("framesent", lambda data: camera_sent(cameras, data)))
+            page.goto(url)
+            page.wait_for_function("() => document.body.textContent.includes('sweep done')", timeout=240_000)
+            page.wait_for_function(f"() => (document.querySelector('{PLOT_PATH}')?.getAttribute('d') || '')"
+                                   ".length > 100")
+            return page
+        yield open_page
+        for ctx in ctxs:
+            ctx.close()
+
+
+def _field(page, label):
+    """The input row's element of a viser widget by its label."""
+    uuid = page.locator("label", has_text=label).first.get_attribute("for")
+    return page.locator(f'[id="{uuid}"]')
+
+
+def _tick_sizes(page):
+    return page.evaluate(TICKS_JS)
+
+
+@pytest.mark.timeout(400)
+def test_presentation_mode_at_1280x720(pw):
+    server = bench_load.Server("--no-animation", "--present")
+    try:
+        page = pw(server.url)
+        page.wait_for_timeout(1500)  # the layout commands and the restyled figures have landed
+        seen = {}
+        for tab in ("Phase portrait", "Spectrum", "Bifurcation", "Time history", "Amplitude–frequency"):
+            page.get_by_role("tab", name=tab, exact=True).click()  # a panel mounts its open tab only
+            page.wait_for_function("(t) => Array.from(document.querySelectorAll('.js-plotly-plot .gtitle'))"
+                                   ".some((g) => g.textContent.startsWith(t.split('–')[0]))", arg=tab)
+            for plot in _tick_sizes(page):
+                seen[plot["title"]] = plot["sizes"]
+        assert len(seen) == 5, list(seen)
+        for title, sizes in seen.items():
+            assert sizes, f"no tick labels in {title!r}"
+            assert min(sizes) >= 16, (title, sizes)
+        # the speed picker under the amplitude–frequency diagram, on screen without scrolling
+        for label in ("Speed from diagram Ω", "Notable speeds"):
+            assert _field(page, label).evaluate(SEEN_JS), label
+        go = page.get_by_role("button", name="Go to this speed").first
+        assert go.evaluate(SEEN_JS)
+        # two plots and the gears on screen: the time history and the diagram whole, the 3D view between
+        boxes = page.evaluate("""() => Array.from(document.querySelectorAll('.js-plotly-plot'))
+            .filter((p) => p.offsetParent !== null).map((p) => { const r = p.getBoundingClientRect();
+              return [r.left, r.top, r.right, r.bottom]; })""")
+        assert len(boxes) == 2
+        for left, top, right, bottom in boxes:
+            assert 0 <= left and right <= 1280 and 0 <= top and bottom <= 720, boxes
+        canvas = page.locator("canvas").first.bounding_box()
+        assert canvas["width"] >= 300
+        assert all(canvas["x"] + canvas["width"] <= b[0] + 1 or canvas["x"] >= b[2] - 1 for b in boxes)
+        page.screenshot(path=str(Path(tempfile.gettempdir()) / "spurdyn-present-1280x720.png"))
+        # any plot expands to (nearly) the whole window, with the same large fonts
+        for tab in ("Time history", "Amplitude–frequency"):
+            plot = page.locator(".js-plotly-plot").filter(has=page.locator(".gtitle", has_text=tab.split("–")[0]))
+            plot.first.hover()
+            plot.first.locator("xpath=..").locator("button").first.click()
+            modal = page.locator(".mantine-Modal-content .js-plotly-plot")
+            modal.wait_for()
+            # the page script sizes the modal from the plot's aspect: whole on screen, larger than the panel's
+            page.wait_for_function("() => { const r = document.querySelector('.mantine-Modal-content .js-plotly-plot')"
+                                   ".getBoundingClientRect(); return r.top >= 0 && r.bottom <= innerHeight && "
+                                   "(r.width > 0.7 * innerWidth || r.height > 0.65 * innerHeight); }", timeout=10_000)
+            box = modal.bounding_box()
+            assert box["width"] > 460 and box["height"] > 460, (tab, box)  # the panels show 430-460 px wide
+            sizes = modal.evaluate("(p) => Array.from(p.querySelectorAll('g[class$=\"tick\"] text'))"
+                                   ".map((t) => parseFloat(getComputedStyle(t).fontSize))")
+            assert sizes and min(sizes) >= 16, (tab, sizes)
+            page.screenshot(path=str(Path(tempfile.gettempdir()) / f"spurdyn-present-expanded-{tab[:4]}.png"))
+            page.keyboard.press("Escape")
+            modal.wait_for(state="detached")
+        # the toggle brings the screen style back (and the check above can fail)
+        _field(page, "Presentation mode").click()
+        page.wait_for_function("() => parseFloat(getComputedStyle(document.querySelector("
+                               "'.js-plotly-plot .xtick text')).fontSize) < 16", timeout=30_000)
+    finally:
+        server.stop()
+
+
+KEY = "lect-hall-key-2026"
+FOLLOW_BOUND_MS = 15_000  # "it follows at all": a bound for a loaded machine, not the latency target
+
+
+def _unlock(page) -> None:
+    page.get_by_text("Presenter?", exact=True).click()
+    uuid = page.locator("label", has_text="Presenter key").first.get_attribute("for")
+    box = page.locator(f'label[for="{uuid}"]').locator(
+        "xpath=ancestor::div[contains(@class, 'mantine-Flex-root')][1]").locator("input")
+    box.fill(KEY)
+    page.get_by_role("button", name="Unlock").click()
+    page.get_by_text("You have control").wait_for()
+
+
+@pytest.mark.timeout(500)
+def test_viewers_follow_the_presenters_tab_camera_and_expanded_plot(pw):
+    server = bench_load.Server("--no-animation", "--mode", "shared", env={"SPURDYN_PRESENTER_KEY": KEY})
+    try:
+        sent = {"presenter": [], "viewer": [], "loner": []}
+        presenter, viewer, loner = (pw(server.url, cameras=sent[k]) for k in ("presenter", "viewer", "loner"))
+        # a viewer's key box is collapsed behind one small row
+        assert not viewer.locator("label", has_text="Presenter key").first.is_visible()
+        _unlock(presenter)
+        assert not presenter.locator("label", has_text="Follow the presenter").first.is_visible()
+        _field(loner, "Follow the presenter").click()  # the viewer's own toggle: the firewall lets it through
+        loner.wait_for_timeout(1000)
+        for page in (viewer, loner):
+            page.evaluate(TAB_WATCH_JS, "Phase portrait")
+        t_click = presenter.evaluate("() => Date.now()")
+        presenter.get_by_role("tab", name="Phase portrait", exact=True).click()
+        viewer.wait_for_function("() => window.__tabAt !== null", timeout=10_000)
+        tab_ms = viewer.evaluate("() => window.__tabAt") - t_click
+        # correctness here; the latency (target <= 1 s) is measured by bench_dashboard.py --lecture and printed
+        # (tests assert no timings: at a load average of 30 on 2 cores this took 1.5 s)
+        assert tab_ms <= FOLLOW_BOUND_MS, tab_ms
+        # the camera: the presenter orbits the view; each browser reports its camera as it moves
+        box = presenter.locator("canvas").first.bounding_box()
+        cx, cy = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+        start = {k: v[-1][1] for k, v in sent.items()}
+        t_drag = time_now()
+        presenter.mouse.move(cx, cy)
+        presenter.mouse.down()
+        presenter.mouse.move(cx + 120, cy + 40, steps=6)
+        presenter.mouse.up()
+        presenter.wait_for_timeout(3000)
+
+        def first_move(k):
+            return next((t for t, pos in sent[k] if t >= t_drag and pos != start[k]), None)
+        t_presenter, t_viewer = first_move("presenter"), first_move("viewer")
+        assert t_presenter is not None
+        assert t_viewer is not None and t_viewer - t_presenter <= FOLLOW_BOUND_MS / 1e3, (t_presenter, t_viewer)
+        print(f"follow: tab {tab_ms:.0f} ms, camera {1e3 * (t_viewer - t_presenter):.0f} ms after the presenter's")
+        assert sent["viewer"][-1][1] != start["viewer"]
+        # the expanded plot: the presenter opens the diagram full size, the follower's opens too
+        plot = presenter.locator(".js-plotly-plot").filter(has=presenter.locator(".gtitle", has_text="Amplitude"))
+        plot.first.hover()
+        plot.first.locator("xpath=..").locator("button").first.click()
+        viewer.locator(".mantine-Modal-content .js-plotly-plot").wait_for(timeout=5_000)
+        presenter.keyboard.press("Escape")
+        viewer.locator(".mantine-Modal-content .js-plotly-plot").wait_for(state="detached", timeout=5_000)
+        # the viewer who turned following off kept its own tab and camera
+        loner.wait_for_timeout(1500)
+        assert loner.evaluate("() => window.__tabAt") is None
+        assert first_move("loner") is None
+        assert not loner.locator(".mantine-Modal-content").count()
+        assert not server.log_errors()
+    finally:
+        server.stop()
+
+
+def time_now() -> float:
+    import time
+
+    return time.time()  # the clock camera_sent stamps with
+
+
+@pytest.mark.timeout(400)
+def test_phone_layout_shows_a_plot_in_the_first_screen(pw):
+    server = bench_load.Server("--no-animation")
+    try:
+        page = pw(server.url, width=390, height=844, is_mobile=True, has_touch=True)
+        page.wait_for_function("""() => Array.from(document.querySelectorAll('.js-plotly-plot'))
+            .some((p) => { const r = p.getBoundingClientRect(); return r.height > 150 && r.bottom <= innerHeight; })""",
+                               timeout=30_000)
+        plot = page.locator(".js-plotly-plot").first
+        assert plot.evaluate(SEEN_JS)
+        box, canvas = plot.bounding_box(), page.locator("canvas").first.bounding_box()
+        assert box["width"] >= 330  # the plot spans the phone's width
+        assert canvas["y"] >= box["y"] + box["height"] - 1 and canvas["height"] >= 200  # the 3D view below
+        assert not page.locator("label", has_text="Torque (N m)").first.is_visible()  # view-only
+        page.screenshot(path=str(Path(tempfile.gettempdir()) / "spurdyn-phone-390x844.png"))
+    finally:
+        server.stop()
