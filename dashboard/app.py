@@ -119,7 +119,7 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
         room = build_private(server, library=library, preset=preset, speed=speed, animation=animation, view=view,
                              workers=workers, time_limit_s=time_limit_s, limiter=limiter,
                              refuse_close_s=refuse_close_s, fit=lambda client, pair: fit_camera(
-                                 server, pair, clients=False, client=client))
+                                 server, pair, clients=False, client=client), allow_upload=firewall.allow_upload)
         fit_camera(server, library.load(preset).pair, clients=False)
         return Dashboard(server, None, [], room=room, firewall=firewall)
     session = Session(gui=server.gui, scene=server.scene, atomic=server.atomic, library=library, preset=preset,
@@ -128,6 +128,8 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
     session.on_pair_changed = lambda pair: fit_camera(server, pair)
     session.on_reset_view = lambda client: fit_camera(server, session.case.pair, client=client)
     fit_camera(server, session.case.pair, clients=False)
+    # the upload button is each browser's own (its acks go to that browser only), the firewall lets it through
+    server.on_client_connect(lambda client: session.gear_form.add_upload(client.gui, firewall.allow_upload))
     room, store = build_shared(server, session, presenter_key=presenter_key, limiter=limiter, state_file=state_file,
                                refuse_close_s=refuse_close_s)
     return Dashboard(server, session, lanes, room=room, store=store, firewall=firewall)

@@ -27,13 +27,17 @@ from .jobs import PointRequest, SweepRequest
 from .panels.controls import ControlsPanel
 from .panels.exports import ExportsPanel, ExportSnapshot, export_files
 from .panels.field_marks import FieldMarks
+from .panels.gear_form import GearForm
 from .panels.page import add_page_fixes
 from .panels.plots import PlotsPanel
+from .panels.review_panel import ReviewPanel
 from .panels.status import StatusPanel
 from .params import BY_KEY, SETTINGS
 from .scene3d import GearScene
+from .session_gear import GearEditing
 from .session_refusals import PICKER_FIELD, Refusals
 from .session_results import ResultViews
+from .session_review import DesignReview
 from .settings import CUSTOM, case_from_settings, iso_tolerance_um, matching_grade, new_seed, settings_from_case
 from .state import Inbox, SessionState
 from .warmup_status import WarmupStatus
@@ -65,7 +69,7 @@ class Session:
     """
 
     def __init__(self, *, gui, scene, atomic, library: CaseLibrary, preset: str, speed: float, lanes_factory,
-                 animation: bool = True, view: dict | None = None, flush=None, gears=None):
+                 animation: bool = True, view: dict | None = None, flush=None, gears=None, mc_lane_factory=None):
         self.library = library
         self.may_control = None  # set by the shared room when a presenter key guards the controls
         self.on_settings = None  # set when a state file keeps the settings
@@ -90,6 +94,12 @@ class Session:
         self.marks = FieldMarks(gui)
         self.controls = ControlsPanel(gui, presets=library.names(), settings=settings, on_change=self._user_change)
         self.controls.grade.value = matching_grade(base.pair, settings.tolerance_um)
+        self.gear_form = GearForm(gui, case=base, folder=self.controls.folders.get(BY_KEY["preset"].folder),
+                                  on_field=lambda key, client: self._allowed(client) and self.inbox.post(
+                                      self.gear_edit.field_changed, key),
+                                  on_download=lambda client: self.inbox.post(self._export, "toml", client),
+                                  on_upload=lambda name, content, client: self._allowed(client) and self.inbox.post(
+                                      self.gear_edit.upload, name, content))
         self.exports = ExportsPanel(gui, on_export=lambda kind, client: self.inbox.post(self._export, kind, client))
         self.plots = PlotsPanel(gui, speed=settings.speed, on_goto_speed=self._user_goto_speed)
         self.gears = gears if gears is not None else GearScene(scene, atomic=atomic)
@@ -98,9 +108,19 @@ class Session:
         self.gears.set_pair(base.pair)
         self.refusals = Refusals(state=self.state, controls=self.controls, marks=self.marks, status=self.status,
                                  plots=self.plots)
+        self.gear_edit = GearEditing(state=self.state, form=self.gear_form, marks=self.marks, status=self.status,
+                                     use_pair=self._use_pair, use_case=self._use_case,
+                                     raw_inputs=self.controls.raw_values)
         self.results = ResultViews(state=self.state, status=self.status, plots=self.plots, controls=self.controls,
                                    gears=self.gears, flush=self._flush, warmup_done=self._warmup_done,
                                    request_point=self._request_point)
+        self.review_panel = ReviewPanel(gui, plots=self.plots, on_action=self._review_action)
+        self._own_mc_lane = None
+        self.review = DesignReview(state=self.state, panel=self.review_panel, plots=self.plots, status=self.status,
+                                   gear_label=lambda: self.gear_edit.label, results=self.results,
+                                   mc_lane_factory=mc_lane_factory or self._start_mc_lane, post=self.inbox.post,
+                                   send_report=self._send_report)
+        self.results.after_point, self.results.after_sweeps = self.review.point_drawn, self.review.key_numbers
         self.gears.start()
         self.inbox.post(self._start)
 
@@ -114,7 +134,8 @@ class Session:
 
     def exempt_uuids(self) -> list[str]:
         """Inputs anyone may use, presenter or not (a download goes to the clicker only)."""
-        return [h._impl.uuid for h in self.exports.handles() + [self.controls.reset_view]]
+        return [h._impl.uuid for h in self.exports.handles() + [self.controls.reset_view, self.gear_form.download]
+                + self.review_panel.exempt()]
 
     # --- from other threads: each posts to the inbox ---
     def report_input_error(self, reason: str) -> None:
@@ -135,6 +156,31 @@ class Session:
             return
         if self._allowed(client):
             self.inbox.post(self._apply_change, kind)
+
+    def _review_action(self, kind: str, client) -> None:
+        if kind == "report":  # a download for the clicker: anyone may
+            self.inbox.post(self.review.report, client)
+        elif self._allowed(client):
+            r = self.review
+            act = {"units": r.redraw_all, "grade": r.point_drawn, "pin": r.pin, "baseline": r.choose_baseline,
+                   "mc_run": r.mc_run, "mc_cancel": r.mc_cancel}[kind]
+            self.inbox.post(act)
+
+    def _start_mc_lane(self, on_event):
+        """The shared mode's Monte Carlo lane: its own solver process, started at the first run."""
+        self._own_mc_lane = SolverWorker(on_event, warmup="dashboard.jobs:warmup", time_limit_s=900.0,
+                                         name="montecarlo", cache_entries=4).start()
+        return self._own_mc_lane
+
+    def _send_report(self, client, build) -> None:
+        def send():
+            try:
+                content = build().encode()
+            except Exception as exc:  # a report must never take the server down
+                self.status_error(f"review report failed: {exc}")
+                return
+            client.send_file_download(f"{self.state.case.name}-review.html", content, save_immediately=True)
+        GATE.submit(client.client_id, client, send)
 
     def _user_goto_speed(self, speed, client) -> None:
         if self._allowed(client):
@@ -212,14 +258,19 @@ class Session:
             self._schedule_sweep()
 
     def _load_preset(self, name: str, *, speed: float | None = None) -> None:
-        st = self.state
         try:
             base = self.library.load(name)
         except InputError as err:
             self.refusals.report(str(err))
             return
+        self._use_case(base, name=name, speed=speed)
+
+    def _use_case(self, base, label: str = "", *, name: str | None = None, speed: float | None = None) -> None:
+        """A new base case (a preset, or an uploaded file: ``label``): its settings, 3D gears and solves."""
+        st = self.state
         st.base_case = base
-        st.settings = settings_from_case(base, name, self.controls.value("speed") if speed is None else speed,
+        st.settings = settings_from_case(base, st.settings.preset if name is None else name,
+                                         self.controls.value("speed") if speed is None else speed,
                                          previous=st.settings)
         self.controls.show(st.settings, grade=matching_grade(base.pair, st.settings.tolerance_um))
         st.case = base
@@ -227,10 +278,20 @@ class Session:
         self.gears.set_pair(base.pair)
         if self.on_pair_changed is not None:
             self.on_pair_changed(base.pair)
+        if name is not None:
+            self.gear_edit.label = ""
+        self.gear_edit.preset_loaded()
         st.sweep_runs = []
         self.results.refresh_info()
         self._request_point()
         self._request_sweep()
+
+    def _use_pair(self, base) -> None:
+        """An edited gear pair (same operating point and settings): the 3D gears follow, then the solves."""
+        self.state.base_case = base
+        self.gears.set_pair(base.pair)
+        self._case_changed()
+        self.results.refresh_info()
 
     def _goto_speed(self, speed) -> None:
         p = BY_KEY["speed"]
@@ -276,7 +337,7 @@ class Session:
         # "start from" a branch: its settled state at the nearest swept speed, if the sweep is of this case
         runs = st.sweep_runs if st.sweep_case == st.case else []
         init, st.start_note = attractors.start_state(runs, s.start_from, s.speed)
-        gen = self.lanes.point.submit("dashboard.jobs:point", PointRequest(st.case, s.speed, init),
+        gen = self.lanes.point.submit("dashboard.review_jobs:point", PointRequest(st.case, s.speed, init),
                                       key=("point", st.case, s.speed, init))
         st.point_case = st.case
         self.plots.follow_speed(s.speed)
@@ -339,6 +400,8 @@ class Session:
         if self._warmup is not None:
             self._warmup.cancel()
         self.gears.stop()
+        if self._own_mc_lane is not None:
+            self._own_mc_lane.close()
         if self._sweep_timer is not None:
             self._sweep_timer.cancel()
         self.inbox.close()

@@ -21,6 +21,7 @@ class ResultViews:
     def __init__(self, *, state, status, plots, controls, gears, flush, warmup_done, request_point):
         self.state, self.status, self.plots, self.controls, self.gears = state, status, plots, controls, gears
         self._flush, self._warmup_done, self._request_point = flush, warmup_done, request_point
+        self.after_point = self.after_sweeps = lambda: None  # the design review's views (session_review.py)
 
     def submitted(self, gen: int, what: str) -> None:
         """A point request went out: its time and description, for the status line of its answer."""
@@ -118,6 +119,7 @@ class ResultViews:
             st.marker_dirty = False
             self._flush()
             self.redraw_sweeps()
+        self.after_point()
         self.gears.resume()
 
     def matching_runs(self) -> list:
@@ -132,6 +134,7 @@ class ResultViews:
                                refining=st.sweep_refining, point=point, point_label=str(st.settings.start_from))
         if point is not None:
             self.plots.set_sweep_note(attractors.comparison(point, st.sweep_runs, st.settings.start_from))
+        self.after_sweeps()
 
     def refresh_info(self) -> None:
         st = self.state

@@ -92,6 +92,12 @@ class FakeGui:
     def add_button(self, label, hint=None, **kw):
         return self._input(label, None)
 
+    def add_text(self, label, initial_value, hint=None, **kw):
+        return self._input(label, initial_value)
+
+    def add_upload_button(self, label, hint=None, **kw):
+        return self._input(label, None)
+
     def add_markdown(self, content, **kw):
         h = FakeHandle(content=content)
         self.markdowns.append(h)

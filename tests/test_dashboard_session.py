@@ -67,7 +67,7 @@ def test_every_parameter_has_its_widget_by_key_with_the_tables_label(make):
 def test_start_asks_for_a_point_and_a_sweep_of_the_preset(make):
     s, gui, pl, sl, gears = make(speed=1.2)
     (gen, fn, req), = pl.jobs
-    assert fn == "dashboard.jobs:point" and req == PointRequest(s.case, 1.2)
+    assert fn == "dashboard.review_jobs:point" and req == PointRequest(s.case, 1.2)
     (_, fn, sreq), = sl.jobs
     assert fn == "dashboard.jobs:sweep" and isinstance(sreq, SweepRequest) and sreq.points == 120
     assert gears.running and gears.pairs == [s.case.pair]
@@ -175,7 +175,9 @@ def test_an_export_goes_to_the_client_that_clicked(make):
         time.sleep(0.02)
     (name, content), = client.downloads
     assert name == f"{s.case.name}.toml" and b"#% dashboard.speed = 1.0" in content
-    assert set(s.exempt_uuids()) == {h._impl.uuid for h in s.exports.handles() + [s.controls.reset_view]}
+    assert set(s.exempt_uuids()) == {h._impl.uuid for h in s.exports.handles() + [s.controls.reset_view,
+                                                                               s.gear_form.download,
+                                                                               s.review_panel.report]}
 
 
 def test_state_is_written_only_on_the_inbox_thread(make, monkeypatch):

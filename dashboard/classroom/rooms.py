@@ -241,7 +241,8 @@ def build_shared(server, session, *, presenter_key: str | None, limiter: ClientL
 
 
 def build_private(server, *, library, preset: str, speed: float, animation: bool, view, workers: int,
-                  time_limit_s: float, limiter: ClientLimiter, refuse_close_s: float, fit: Callable) -> PrivateRoom:
+                  time_limit_s: float, limiter: ClientLimiter, refuse_close_s: float, fit: Callable,
+                  allow_upload: Callable | None = None) -> PrivateRoom:
     """The private mode: two fair schedulers (point solves, sweeps) of ``workers`` solver processes each, a third
     of one process for the heavy kinds (smoothing solves and sweeps, :func:`dashboard.jobs.is_heavy`) of both
     lanes, and one Session per admitted browser built on its ``client.gui``/``client.scene``."""
@@ -275,9 +276,12 @@ def build_private(server, *, library, preset: str, speed: float, animation: bool
                          sweeps.lane(cid, "sweep", on_sweep, cache=sweep_cache, heavy=(heavy, is_heavy)))
         session = Session(gui=client.gui, scene=client.scene, atomic=client.atomic, library=library, preset=preset,
                           speed=speed, lanes_factory=lanes_factory, animation=animation, view=view,
-                          flush=client.flush)
+                          flush=client.flush,
+                          mc_lane_factory=lambda on_event: heavy.lane(cid, "montecarlo", on_event))
         session.on_pair_changed = lambda pair: fit(client, pair)
         session.on_reset_view = lambda who: fit(client, session.case.pair)
+        if allow_upload is not None:  # the firewall's opt-in (dashboard/classroom/firewall.py)
+            session.gear_form.add_upload(client.gui, allow_upload)
         return session
 
     def drop(cid) -> None:

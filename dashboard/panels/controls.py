@@ -28,6 +28,7 @@ class ControlsPanel:
     def __init__(self, gui, *, presets: list[str], settings: Settings, on_change):
         self.on_change = on_change
         self.widgets: dict = {}
+        self.folders: dict = {}  # folder name -> handle (other panels add to a folder: the gear form)
         self._tol_pair = tuple(settings.tolerance_um)  # one slider shows both gears' tolerance; keep the pair
         options = {"preset": tuple(presets)}
         folders: dict[str, list[Param]] = {}
@@ -35,7 +36,7 @@ class ControlsPanel:
             folders.setdefault(p.folder, []).append(p)
         initial = {p.key: getattr(settings, p.key) for p in SETTINGS} | {p.key: p.default for p in VIEW}
         for folder, params in folders.items():
-            with gui.add_folder(folder, expand_by_default=folder != SWEEP_FOLDER):
+            with gui.add_folder(folder, expand_by_default=folder != SWEEP_FOLDER) as self.folders[folder]:
                 for p in params:
                     self.widgets[p.key] = _add_widget(gui, p, initial[p.key], options.get(p.key, p.options))
                     self._add_extras_after(gui, p.key)

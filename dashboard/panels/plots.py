@@ -23,6 +23,7 @@ class PlotsPanel:
 
     def __init__(self, gui, *, speed: float, on_goto_speed):
         self.on_goto_speed = on_goto_speed
+        self.decorate = lambda key, fig: fig  # the design review's units and baseline ghost (session_review.py)
         # one badge line above each plot ("updating…" / what it shows): a fixed line, so nothing moves
         self.badges: dict[str, list] = {"point": [], "sweep": []}
         point = gui.add_panel()
@@ -36,6 +37,7 @@ class PlotsPanel:
         with point.add_tab("Spectrum"):
             self.badges["point"].append(gui.add_html(_badge(True)))
             self.spectrum = gui.add_plotly(F.empty("Spectrum"), aspect=0.62, config=_PLOT_CONFIG)
+        self.point_panel = point  # more tabs are added by the design review
         point.dock_right()
         point.set_width(470)
         sweeps = gui.add_panel()
@@ -48,6 +50,7 @@ class PlotsPanel:
             self.badges["sweep"].append(gui.add_html(_badge(True)))
             self.bif = gui.add_plotly(F.empty("Bifurcation diagram"), aspect=0.62, config=_PLOT_CONFIG)
             bif_picker = self._speed_picker(gui, speed)
+        self.sweep_panel = sweeps
         sweeps.dock_below(point)
         self.pickers = (af_picker, bif_picker)  # (speed box, Go button, notable speeds) each
 
@@ -88,14 +91,15 @@ class PlotsPanel:
 
     def draw_point(self, resp, *, show_x: bool = False, show_error: bool, show_contact: bool, flush,
                    notes=()) -> None:
-        self.time.figure = F.time_history(resp, show_x=show_x, show_error=show_error, show_contact=show_contact)
+        self.time.figure = self.decorate("time", F.time_history(resp, show_x=show_x, show_error=show_error,
+                                                                show_contact=show_contact))
         self.readout.content = _readout([contact_view.readout(resp, F.period_text(resp)), *notes])
         self.set_busy("point", False, f"Ω = {float(resp.speed):.3f}")
         # The time history goes out alone first: the browser redraws every mounted plot of a message window in
         # one go (hidden tabs included), so the others follow in the next window.
         flush()
-        self.phase.figure = F.phase_portrait(resp)
-        self.spectrum.figure = F.spectrum(resp)
+        self.phase.figure = self.decorate("phase", F.phase_portrait(resp))
+        self.spectrum.figure = self.decorate("spectrum", F.spectrum(resp))
 
     def draw_sweeps(self, runs, *, current_speed: float, refining: bool, point=None, point_label: str = "") -> None:
         """The diagrams; ``point``: the point solve's Response, drawn at its speed (None: it is of another case)."""
@@ -108,7 +112,7 @@ class PlotsPanel:
             overlays.point_on_bifurcation(bif, point, point_label)
         else:
             self.set_sweep_note("")
-        self.af.figure, self.bif.figure = af, bif
+        self.af.figure, self.bif.figure = self.decorate("af", af), self.decorate("bif", bif)
 
     def set_sweep_note(self, note: str) -> None:
         content = _readout([note] if note else [])

@@ -1,0 +1,80 @@
+"""Solver-process jobs of the design review: the point solve with the engineer's quantities, and Monte Carlo.
+
+``point``: dashboard.jobs.point plus, for a Case, the mesh stiffness k/STE over a mesh cycle at the torque (the same
+``case.stiffness()`` the model was built from: cached in this process) and the dynamic factor K_v of the response
+(solver.analysis.dynamic_factor, damping force "in_contact"). Both ride with the point result, so a gear-data
+change gives the stiffness plot, the 3D gears and the time history from one request.
+
+``monte_carlo``: N error realisations from the tolerance (solver.analysis.mc_speed.run), progress per chunk of
+speeds, cancellable; the answer is the per-speed statistics (bands, P(contact loss), P(backside impact)).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .jobs import PointResult, model_of
+from .jobs import point as plain_point
+
+DAMPING_FORCE = "in_contact"  # the dynamic factor's damping term (docs/engineering.md: the model choice and why)
+
+
+@dataclass
+class ReviewPointResult(PointResult):
+    stiffness: object = None  # solver.gears.stiffness.MeshStiffness of the Case (None: a dimensionless model)
+    dynamic: object = None  # solver.analysis.dynamic_factor.DynamicFactor (None: not defined, see dynamic_note)
+    dynamic_note: str = ""
+
+
+def point(req, ctx=None) -> ReviewPointResult:
+    from solver.analysis.dynamic_factor import dynamic_factor, static_force_N
+
+    res = plain_point(req, ctx)
+    out = ReviewPointResult(**res.__dict__)
+    spec = req.spec
+    if not hasattr(spec, "stiffness"):
+        out.dynamic_note = "a dimensionless model: no gear pair, no physical forces"
+        return out
+    out.stiffness = spec.stiffness()
+    if res.model.smoothing is not None:
+        out.dynamic_note = "K_v is defined for the exact dead zone (smoothing is on)"
+    elif res.response.status in ("diverged", "unbounded"):
+        out.dynamic_note = f"no K_v: the response is {res.response.status}"
+    else:
+        out.dynamic = dynamic_factor(res.model, res.response, damping=DAMPING_FORCE,
+                                     static_force_N=static_force_N(spec))
+    return out
+
+
+@dataclass(frozen=True)
+class MonteCarloRequest:
+    spec: object  # the Case (errors generated from its tolerance)
+    realizations: int
+    seed: int
+    start: float
+    stop: float
+    points: int
+
+
+def monte_carlo(req: MonteCarloRequest, ctx=None):
+    """SpeedStatistics (envelope of forward and backward) of N realisations; progress(done, total) per chunk."""
+    from solver.analysis.mc_speed import run, statistics
+    from solver.manufacturing.generate import ErrorOptions, generate_errors
+
+    case = req.spec
+    if case.tolerance is None:
+        from solver.validation import InputError
+
+        raise InputError("Monte Carlo", "needs the gears' tolerances (generated errors): this case has none")
+    base, _ = model_of(case.replace(errors_enabled=False))
+
+    def make_errors(seed):
+        return generate_errors(case.pair, case.tolerance, int(seed),
+                               options=ErrorOptions(harmonics=case.n_error_harmonics))
+
+    speeds = np.linspace(req.start, req.stop, req.points)
+    result = run(base, make_errors, realizations=req.realizations, seed=req.seed, speeds=speeds,
+                 progress=None if ctx is None else ctx.progress,
+                 should_stop=None if ctx is None else ctx.should_stop)
+    return statistics(result)

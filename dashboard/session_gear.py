@@ -1,0 +1,76 @@
+"""The gear pair typed or uploaded in the browser, applied to a Session (its inbox thread).
+
+An edit of the form is validated with the loader (``Case.from_dict``) together with the other boxes of the form:
+a drawing change often needs two fields (more teeth, then a larger tip diameter), so a refused draft stays in the
+boxes, the field the loader names is outlined with its message, and the plots keep the last accepted pair until
+the draft is valid again (then it is solved at once). An uploaded TOML is parsed in memory as data
+(``gear_data.case_from_upload``: bounded, UTF-8, the loader); a refused file changes nothing.
+"""
+from __future__ import annotations
+
+from solver.validation import InputError
+
+from .gear_data import case_from_form, case_from_upload, form_key_of, geometry_checks, safe_name
+
+
+class GearEditing:
+    """Args:
+        state: the session's SessionState; form: the GearForm; marks, status: the FieldMarks and StatusPanel.
+        use_pair(case): the session takes an edited case as its base (same settings), and solves it.
+        use_case(case, label): the session takes an uploaded case like a preset (its settings too).
+        raw_inputs(): the session's other inputs as the widgets hold them (a refusal stays until they change).
+    """
+
+    def __init__(self, *, state, form, marks, status, use_pair, use_case, raw_inputs):
+        self.state, self.form, self.marks, self.status = state, form, marks, status
+        self._use_pair, self._use_case, self._raw_inputs = use_pair, use_case, raw_inputs
+        self.label = ""  # "edited in the browser", "uploaded: x.toml" (empty: the preset as it is)
+        self.show_checks()
+
+    def show_checks(self, refused: str = "") -> None:
+        self.form.show_checks(geometry_checks(self.state.base_case.pair).lines, refused=refused)
+
+    def preset_loaded(self) -> None:
+        """A preset (or an uploaded case) became the base: the form shows it."""
+        self.form.show(self.state.base_case)
+        self.show_checks()
+
+    def field_changed(self, key: str) -> None:
+        values = {k: self.form.value(k) for k in self.form.widgets}
+        try:
+            case = case_from_form(self.state.base_case, values)
+        except InputError as err:
+            self._refuse(str(err), form_key_of(err.field) or key)
+            return
+        self.label = "edited in the browser"
+        self.form.show(case)  # derived values (the other of backlash / centre distance) follow
+        self.marks.clear()
+        self.status.set(input_error="")
+        self.show_checks_of(case)
+        self._use_pair(case)
+
+    def show_checks_of(self, case) -> None:
+        self.form.show_checks(geometry_checks(case.pair).lines)
+
+    def upload(self, name, content) -> None:
+        shown = safe_name(name)
+        try:
+            case = case_from_upload(name, content)
+        except InputError as err:
+            reason = str(err)
+            key = form_key_of(err.field)
+            if key is not None:  # the field the loader names, outlined in the form (its value is unchanged)
+                self.marks.mark(self.form.widgets[key], f"upload {shown}: {reason}")
+                self.state.inputs_at_error = self._raw_inputs()
+            self.status.set(input_error=f"upload refused, nothing changed: {reason}")
+            self.show_checks(refused=reason)
+            return
+        self.label = f"uploaded: {shown}"
+        self._use_case(case, self.label)
+        self.status.set(input_error="")
+
+    def _refuse(self, reason: str, key: str) -> None:
+        self.marks.mark(self.form.widgets[key], reason)
+        self.state.inputs_at_error = self._raw_inputs()  # the mark stays until an input changes
+        self.status.set(input_error=f"{reason} (the plots keep the last accepted pair)")
+        self.show_checks(refused=reason)
