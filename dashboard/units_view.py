@@ -105,8 +105,19 @@ def add_ghost(fig, ghost, *, legend: str):
             g["marker"] = {**{k: v for k, v in g["marker"].items() if k in ("size", "symbol")}, "color": GHOST}
         traces.append(g)
     out.data = traces + out.data
-    out.layout.setdefault("legend", {})["title"] = {"text": legend, "font": {"size": 10}}
+    # a second title line (a legend title would push the legend's own entries off a 470 px panel)
+    title = out.layout.setdefault("title", {})
+    title["text"] = f"{title.get('text', '')}<br><span style=\"font-size:10px;color:#555\">{plotly_text(legend)}</span>"
+    margin = out.layout.setdefault("margin", {})
+    margin["t"] = margin.get("t", 47) + 14
     return out
+
+
+def plotly_text(text: str, max_chars: int = 160) -> str:
+    """A user's text inside a plotly string: plotly renders a subset of HTML tags and entities, so the characters
+    that could start one are replaced by look-alikes (the HTML export embeds the figure JSON in a script too)."""
+    s = " ".join(str(text).split())[:max_chars]
+    return s.replace("&", "＆").replace("<", "‹").replace(">", "›")
 
 
 def _dummy(tr) -> bool:

@@ -122,8 +122,8 @@ def test_baseline_ghost_key_numbers_and_report(session):
     answer_latest(s, pl)
     names = [tr.get("name") for tr in s.plots.time.figure.data]
     assert "baseline" in names
-    legend = s.plots.time.figure.layout["legend"]["title"]["text"]
-    assert legend.startswith("baseline: Table 1 relief <b> · now: cnh-28-43, tip relief 5/18 µm")
+    title = s.plots.time.figure.layout["title"]["text"]
+    assert "baseline: Table 1 relief ‹b› · now: cnh-28-43, tip relief 5/18 µm" in title  # no tag of the user's
     table = text(s.review_panel.key_numbers)
     assert "k_pp (N/µm)" in table and "%" in table and "&lt;b&gt;" not in table  # unescaped once: plain text
     assert "<b>" not in s.review_panel.key_numbers.content.replace("<b>updating", "")
