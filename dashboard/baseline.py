@@ -121,7 +121,7 @@ def key_numbers(snap: Snapshot) -> dict:
 def _fmt(v: float) -> str:
     if not math.isfinite(v):
         return "—"
-    return f"{v:.4g}" if abs(v) < 1e5 else f"{v:.0f}"
+    return f"{v:.4g}" if abs(v) < 1e3 else f"{v:.0f}"
 
 
 def difference_pct(base: float, now: float) -> float:

@@ -32,9 +32,12 @@ def version() -> str:
 
 
 def _table(rows, head) -> str:
+    """Rows of plain text; a row whose baseline and now differ is marked (class "changed")."""
     out = ["<table><tr>" + "".join(f"<th>{_esc(h)}</th>" for h in head) + "</tr>"]
     for r in rows:
-        out.append("<tr>" + "".join(f"<td>{_esc(c)}</td>" for c in r) + "</tr>")
+        changed = len(r) >= 3 and r[1] not in ("—", r[2])
+        out.append(f"<tr{' class=changed' if changed else ''}>" + "".join(f"<td>{_esc(c)}</td>" for c in r)
+                   + "</tr>")
     return "\n".join(out) + "</table>"
 
 
@@ -83,7 +86,8 @@ def review_html(*, now, baseline, figures, rows, notes: str, legend: str) -> str
         first = False
     style = ("body{font-family:sans-serif;max-width:1000px;margin:auto}table{border-collapse:collapse;"
              "font-size:0.9em}td,th{border:1px solid #ccc;padding:2px 6px;text-align:left}"
-             ".notes{white-space:pre-wrap;background:#f6f6f6;padding:6px}")
+             ".notes{white-space:pre-wrap;background:#f6f6f6;padding:6px}tr.changed td{font-weight:bold;"
+             "background:#fff6d6}")
     title = f"spurdyn design review: {_esc(now.case.name)}"
     return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{title}</title><style>{style}</style>"
             f"</head><body><h1>{title}</h1>\n" + "\n".join(parts) + "</body></html>\n")

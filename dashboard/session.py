@@ -49,6 +49,13 @@ _KEPT_ON_REDRAW = tuple(p.key for p in SETTINGS if p.change in ("case", "speed")
                         ("tolerance_um", "seed"))
 
 
+def _drawn(pair) -> tuple:
+    """What the 3D view draws of a pair (the teeth are drawn without relief, mass and inertia do not show)."""
+    keep = ("teeth", "module_m", "pressure_angle_deg", "tip_diameter_m", "root_diameter_m", "face_width_m",
+            "rack_tip_radius_m", "bore_diameter_m", "profile_shift", "tooth_thickness_m")
+    return tuple(getattr(g, k) for g in (pair.pinion, pair.gear) for k in keep) + (pair.a_m,)
+
+
 @dataclass
 class Lanes:
     """The solver processes a Session submits to: point solves and sweeps run side by side."""
@@ -120,7 +127,8 @@ class Session:
                                    gear_label=lambda: self.gear_edit.label, results=self.results,
                                    mc_lane_factory=mc_lane_factory or self._start_mc_lane, post=self.inbox.post,
                                    send_report=self._send_report)
-        self.results.after_point, self.results.after_sweeps = self.review.point_drawn, self.review.key_numbers
+        self._pair_to_draw = None  # an edited pair's meshes, sent once its first result is drawn
+        self.results.after_point, self.results.after_sweeps = self._after_point, self.review.key_numbers
         self.gears.start()
         self.inbox.post(self._start)
 
@@ -275,6 +283,7 @@ class Session:
         self.controls.show(st.settings, grade=matching_grade(base.pair, st.settings.tolerance_um))
         st.case = base
         self.refusals.lock_table_widgets()
+        self._pair_to_draw = None
         self.gears.set_pair(base.pair)
         if self.on_pair_changed is not None:
             self.on_pair_changed(base.pair)
@@ -288,10 +297,20 @@ class Session:
 
     def _use_pair(self, base) -> None:
         """An edited gear pair (same operating point and settings): the 3D gears follow, then the solves."""
+        drawn = _drawn(self.state.base_case.pair) != _drawn(base.pair)
         self.state.base_case = base
-        self.gears.set_pair(base.pair)
+        if drawn:  # new meshes only when the drawn teeth change, and after the plots (_after_point)
+            self._pair_to_draw = base.pair
         self._case_changed()
         self.results.refresh_info()
+
+    def _after_point(self) -> None:
+        """After a point result is drawn (or its solve failed): the review's views, then a gear pair's new meshes
+        (sent before the answer, the browser would apply the plots only after rendering them)."""
+        self.review.point_drawn()
+        if self._pair_to_draw is not None:
+            self.gears.set_pair(self._pair_to_draw)
+            self._pair_to_draw = None
 
     def _goto_speed(self, speed) -> None:
         p = BY_KEY["speed"]

@@ -53,6 +53,7 @@ class ResultViews:
         elif ev.kind == "error":
             self.plots.set_busy("point", False, "not updated: the solve failed")
             status.line.set(point="Plots: the solve failed", error=ev.message.splitlines()[0])
+            self.after_point()
         elif ev.kind == "restarted":
             status.line.set(error=f"the solver was restarted: {ev.message}")
         elif ev.kind == "ready":

@@ -59,6 +59,12 @@ def test_a_gear_field_edit_solves_the_new_pair_and_the_3d_gears_follow(session):
     assert len(pl.jobs) == n + 1
     case = pl.jobs[-1][2].spec
     assert case.pair.pinion.relief.tip_magnitude_m == pytest.approx(5e-6)
+    assert gears.pairs[-1] != case.pair  # the teeth are drawn without relief: no new meshes for it
+    field(s, "pinion.face_width_m").user_sets(18.0, FakeClient())
+    assert s.inbox.wait_idle()
+    case = pl.jobs[-1][2].spec
+    assert case.pair.pinion.face_width_m == pytest.approx(0.018) and gears.pairs[-1] != case.pair
+    answer_latest(s, pl)  # the meshes follow the drawn answer (the plots do not wait behind them)
     assert gears.pairs[-1] == case.pair
     assert "ε_α = 1.286" in text(s.gear_form.checks)
 
@@ -148,3 +154,57 @@ def test_baseline_ghost_key_numbers_and_report(session):
     page = content.decode()
     assert name.endswith("-review.html") and "<h2>Inputs</h2>" in page and "pinion.relief.tip_magnitude_m" in page
     assert "<script>alert(1)</script>" not in page and "&lt;script&gt;alert(1)&lt;/script&gt;" in page
+
+
+def test_monte_carlo_runs_on_its_own_lane_with_progress_and_is_drawn(session):
+    from dashboard.review_jobs import monte_carlo
+    from dashboard.worker import Event
+
+    s, gui, pl, gears = session
+    answer_latest(s, pl)
+    s.review_panel.mc_n.user_sets(4, FakeClient())
+    s.review_panel.mc_points.user_sets(12, FakeClient())
+    s.review_panel.mc_run.user_clicks(FakeClient())
+    assert s.inbox.wait_idle()
+    lane = s.review._mc_lane
+    (gen, fn, req), = lane.jobs
+    assert fn == "dashboard.review_jobs:monte_carlo" and req.realizations == 4 and req.points == 12
+    assert not pl.jobs[-1][1].endswith("monte_carlo")  # the point and sweep lanes are not used for it
+    ticks = []
+
+    class Ctx:
+        def progress(self, done, total):
+            ticks.append((done, total))
+            lane.on_event(Event("progress", gen=gen, done=done, total=total))
+
+        def should_stop(self):
+            return False
+
+    stats = monte_carlo(req, Ctx())
+    assert ticks[-1] == (4 * 2 * 12, 4 * 2 * 12)
+    lane.answer(gen, stats, seconds=0.5)
+    assert s.inbox.wait_idle()
+    assert "Monte Carlo: done" in text(s.review_panel.mc_status)
+    fig = s.review_panel.mc.figure
+    assert {tr["name"] for tr in fig.data} >= {"median", "5–95 %", "P(contact loss)"}
+    s.review_panel.mc_cancel.user_clicks(FakeClient())
+    assert s.inbox.wait_idle()
+    assert lane.cancels == 1 and "cancelled" in text(s.review_panel.mc_status)
+
+
+def test_monte_carlo_job_stops_when_asked():
+    from dashboard.review_jobs import MonteCarloRequest, monte_carlo
+    from solver.cancel import Cancelled
+
+    class Ctx:
+        n = 0
+
+        def progress(self, done, total):
+            pass
+
+        def should_stop(self):
+            self.n += 1
+            return self.n > 3
+
+    with pytest.raises(Cancelled):
+        monte_carlo(MonteCarloRequest(load_case(PRESET), 50, 0, 0.5, 2.5, 40), Ctx())
