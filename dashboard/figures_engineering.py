@@ -6,7 +6,7 @@
   dynamic_factor_speed(...)     spurdyn's K_v and ISO 6336-1 method B over speed (rpm)
   monte_carlo_bands(...)        median and 5–95 % band of max x̄, P(contact loss), P(backside impact) over speed
 The curves are the solver's arrays converted to display units only (N/µm, µm, deg, rpm): tests compare them.
-Not wired into a panel yet (docs/engineering.md says how).
+Wired into the dashboard by dashboard/session_review.py (the Stiffness / STE and Monte Carlo tabs).
 """
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import numpy as np
 
 from solver.gears.zones import contact_zones, loaded_pairs, relief_marks, roll_angle_deg
 
-from .figures.base import BACKWARD, FORWARD, Fig, _layout, _scatter
+from .figures.base import BACKWARD, FORWARD, Fig, _layout, _range, _scatter
 
 ZONE_COLOURS = {1: "#f3d9b1", 2: "#cfe3f5", 3: "#d9f0d3"}  # single / double / triple contact
 
@@ -127,5 +127,8 @@ def monte_carlo_bands(stats, speed_axis=None, *, axis_title: str = "Ω = ω_m/ω
                            line={"color": "#e9b500"}))
     fig.add_trace(_scatter(x, stats.p_backside_impact, mode="lines", name="P(backside impact)", yaxis="y2",
                            line={"color": "#d62728"}))
-    fig.update_layout(yaxis2=dict(overlaying="y", side="right", range=[0, 1.02], title=dict(text="probability")))
+    # an explicit range over the bands (the probability traces on y2 must not set it) and room for y2's labels
+    fig.update_layout(yaxis=dict(range=_range(np.concatenate([stats.p5, stats.p95, stats.median]))),
+                      yaxis2=dict(overlaying="y", side="right", range=[0, 1.02], title=dict(text="probability")),
+                      margin=dict(r=52))
     return fig

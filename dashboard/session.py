@@ -121,12 +121,12 @@ class Session:
         self.results = ResultViews(state=self.state, status=self.status, plots=self.plots, controls=self.controls,
                                    gears=self.gears, flush=self._flush, warmup_done=self._warmup_done,
                                    request_point=self._request_point)
-        self.review_panel = ReviewPanel(gui, plots=self.plots, on_action=self._review_action)
-        self._own_mc_lane = None
+        self.review_panel = ReviewPanel(gui, plots=self.plots,
+                                        on_action=lambda kind, client: self.review.action(kind, client))
         self.review = DesignReview(state=self.state, panel=self.review_panel, plots=self.plots, status=self.status,
                                    gear_label=lambda: self.gear_edit.label, results=self.results,
-                                   mc_lane_factory=mc_lane_factory or self._start_mc_lane, post=self.inbox.post,
-                                   send_report=self._send_report)
+                                   mc_lane_factory=mc_lane_factory, post=self.inbox.post, allowed=self._allowed,
+                                   status_error=self.status_error)
         self._pair_to_draw = None  # an edited pair's meshes, sent once its first result is drawn
         self.results.after_point, self.results.after_sweeps = self._after_point, self.review.key_numbers
         self.gears.start()
@@ -164,31 +164,6 @@ class Session:
             return
         if self._allowed(client):
             self.inbox.post(self._apply_change, kind)
-
-    def _review_action(self, kind: str, client) -> None:
-        if kind == "report":  # a download for the clicker: anyone may
-            self.inbox.post(self.review.report, client)
-        elif self._allowed(client):
-            r = self.review
-            act = {"units": r.redraw_all, "grade": r.point_drawn, "pin": r.pin, "baseline": r.choose_baseline,
-                   "mc_run": r.mc_run, "mc_cancel": r.mc_cancel}[kind]
-            self.inbox.post(act)
-
-    def _start_mc_lane(self, on_event):
-        """The shared mode's Monte Carlo lane: its own solver process, started at the first run."""
-        self._own_mc_lane = SolverWorker(on_event, warmup="dashboard.jobs:warmup", time_limit_s=900.0,
-                                         name="montecarlo", cache_entries=4).start()
-        return self._own_mc_lane
-
-    def _send_report(self, client, build) -> None:
-        def send():
-            try:
-                content = build().encode()
-            except Exception as exc:  # a report must never take the server down
-                self.status_error(f"review report failed: {exc}")
-                return
-            client.send_file_download(f"{self.state.case.name}-review.html", content, save_immediately=True)
-        GATE.submit(client.client_id, client, send)
 
     def _user_goto_speed(self, speed, client) -> None:
         if self._allowed(client):
@@ -419,8 +394,7 @@ class Session:
         if self._warmup is not None:
             self._warmup.cancel()
         self.gears.stop()
-        if self._own_mc_lane is not None:
-            self._own_mc_lane.close()
+        self.review.close()
         if self._sweep_timer is not None:
             self._sweep_timer.cancel()
         self.inbox.close()

@@ -12,6 +12,7 @@ import math
 from solver.validation import InputError
 
 from . import units_view
+from .export_gate import GATE
 from .baseline import NO_NAME, Snapshot, Variants, bounded_name, comparison_rows, describe
 from .figures_engineering import monte_carlo_bands, stiffness_ste
 from .panels.review_panel import NO_BASELINE
@@ -24,18 +25,43 @@ ISO_VALIDITY = ("valid for ε_γ > 1, the pair as one mass-spring system (no sha
 
 class DesignReview:
     """Args: state, panel (ReviewPanel), plots, status, gear_label() (how the pair was set), results (ResultViews),
-    mc_lane_factory(on_event) -> lane, post(fn, *args) (the inbox), send_report(client, name, bytes)."""
+    mc_lane_factory(on_event) -> lane (None: an own solver process, started at the first run), post(fn, *args)
+    (the inbox), allowed(client) (the presenter check), status_error(text) (from another thread)."""
 
-    def __init__(self, *, state, panel, plots, status, gear_label, results, mc_lane_factory, post, send_report):
+    def __init__(self, *, state, panel, plots, status, gear_label, results, mc_lane_factory, post, allowed,
+                 status_error):
         self.state, self.panel, self.plots, self.status, self.results = state, panel, plots, status, results
-        self._gear_label, self._mc_factory, self._post, self._send_report = gear_label, mc_lane_factory, post, \
-            send_report
+        self._gear_label, self._post, self._allowed, self._status_error = gear_label, post, allowed, status_error
+        self._mc_factory = mc_lane_factory or self._own_lane
+        self._own_mc_lane = None
         self.variants = Variants()
         self.raw: dict = {}  # plot key -> the last raw figure
         self.iso = None
         self._mc_lane = None
         self._mc_stats = None  # (SpeedStatistics, scale) of the last Monte Carlo
         plots.decorate = self.decorate
+
+    # --- user actions (viser's callback threads): posted to the inbox ---
+    def action(self, kind: str, client) -> None:
+        if kind == "report":  # a download for the clicker: anyone may
+            self._post(self.report, client)
+        elif self._allowed(client):
+            act = {"units": self.redraw_all, "grade": self.point_drawn, "pin": self.pin,
+                   "baseline": self.choose_baseline, "mc_run": self.mc_run, "mc_cancel": self.mc_cancel}[kind]
+            self._post(act)
+
+    def _own_lane(self, on_event):
+        """The shared mode's Monte Carlo lane: its own solver process (a heavy job must not wait behind, or cancel,
+        the sweeps), started at the first run; 15 min time limit (N = 500 at 200 speeds)."""
+        from .worker import SolverWorker
+
+        self._own_mc_lane = SolverWorker(on_event, warmup="dashboard.jobs:warmup", time_limit_s=900.0,
+                                         name="montecarlo", cache_entries=4).start()
+        return self._own_mc_lane
+
+    def close(self) -> None:
+        if self._own_mc_lane is not None:
+            self._own_mc_lane.close()
 
     # --- figures ---
     @property
@@ -229,9 +255,18 @@ class DesignReview:
         if self._mc_stats is not None:
             figures.append(("Monte Carlo", self.panel.mc.figure))
         notes = str(self.panel.notes.value or "")
-        rows = comparison_rows(base, now)
-        self._send_report(client, lambda: review_html(now=now, baseline=base, figures=figures, rows=rows,
-                                                      notes=notes, legend=self.legend()))
+        rows, legend, name = comparison_rows(base, now), self.legend(), self.state.case.name
+
+        def send():  # on the export thread, at most one per client (dashboard/export_gate.py)
+            try:
+                content = review_html(now=now, baseline=base, figures=figures, rows=rows, notes=notes,
+                                      legend=legend).encode()
+            except Exception as exc:  # a report must never take the server down
+                self._status_error(f"review report failed: {exc}")
+                return
+            client.send_file_download(f"{name}-review.html", content, save_immediately=True)
+
+        GATE.submit(client.client_id, client, send)
 
 
 def _whole(v):
