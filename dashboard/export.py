@@ -45,18 +45,22 @@ def read_dashboard_comments(text: str) -> dict:
     return out
 
 
-def figures_html(figs: list[tuple[str, object]], *, title: str = "spurdyn dashboard export") -> str:
-    """One self-contained HTML page (plotly.js inlined once, so it opens offline)."""
+def figure_sections(figs: list[tuple[str, object]], *, heading: str = "h2") -> list[str]:
+    """One HTML section a figure (plotly.js inlined in the first only, so the page opens offline)."""
     parts = []
-    first = True
     for name, fig in figs:
         if fig is None:
             continue
         fig = fig.to_plotly() if hasattr(fig, "to_plotly") else fig
-        body = fig.to_html(full_html=False, include_plotlyjs=True if first else False, default_width="100%",
+        body = fig.to_html(full_html=False, include_plotlyjs=not parts, default_width="100%",
                            default_height="420px")
-        parts.append(f"<h2>{name}</h2>\n{body}")
-        first = False
+        parts.append(f"<{heading}>{name}</{heading}>\n{body}")
+    return parts
+
+
+def figures_html(figs: list[tuple[str, object]], *, title: str = "spurdyn dashboard export") -> str:
+    """One self-contained HTML page (plotly.js inlined once, so it opens offline)."""
+    parts = figure_sections(figs)
     return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{title}</title>"
             f"<style>body{{font-family:sans-serif;max-width:1000px;margin:auto}}</style></head><body>"
             f"<h1>{title}</h1>\n" + "\n".join(parts) + "</body></html>\n")

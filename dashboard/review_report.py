@@ -10,6 +10,7 @@ from __future__ import annotations
 import datetime
 import html
 
+from .export import figure_sections
 from .gear_data import FIELDS, form_values
 
 NOTES_MAX_CHARS = 4000
@@ -75,15 +76,7 @@ def review_html(*, now, baseline, figures, rows, notes: str, legend: str) -> str
              "<h2>Key numbers</h2>", _table(rows, ("quantity", "baseline", "now", "difference")),
              "<h2>Notes</h2>", f"<pre class='notes'>{_esc(notes, NOTES_MAX_CHARS) or '(none)'}</pre>",
              "<h2>Figures</h2>"]
-    first = True
-    for title, fig in figures:
-        if fig is None:
-            continue
-        fig = fig.to_plotly() if hasattr(fig, "to_plotly") else fig
-        body = fig.to_html(full_html=False, include_plotlyjs=True if first else False, default_width="100%",
-                           default_height="420px")
-        parts.append(f"<h3>{_esc(title)}</h3>\n{body}")
-        first = False
+    parts += figure_sections([(_esc(title), fig) for title, fig in figures], heading="h3")
     style = ("body{font-family:sans-serif;max-width:1000px;margin:auto}table{border-collapse:collapse;"
              "font-size:0.9em}td,th{border:1px solid #ccc;padding:2px 6px;text-align:left}"
              ".notes{white-space:pre-wrap;background:#f6f6f6;padding:6px}tr.changed td{font-weight:bold;"
