@@ -87,8 +87,9 @@ def to_physical(key: str, fig, scale, speed: float):
 
 
 def add_ghost(fig, ghost, *, legend: str):
-    """``fig`` with the traces of ``ghost`` (the baseline's figure, same axes) drawn under its own in grey, one
-    legend entry "baseline", and the legend's title naming both. Returns a new figure."""
+    """``fig`` with the traces of ``ghost`` (the baseline's figure, same axes) drawn under its own in grey, and two
+    legend entries naming both ("baseline: …", "now: …", from ``legend`` = "baseline: … · now: …"). A new figure."""
+    base_name, _, now_name = legend.partition(" · ")
     out = copy.deepcopy(fig)
     traces = []
     for tr in ghost.data:
@@ -98,18 +99,20 @@ def add_ghost(fig, ghost, *, legend: str):
         g = copy.deepcopy(tr)
         g.pop("fill", None)
         g.pop("fillcolor", None)
-        g.update(name="baseline", legendgroup="baseline", showlegend=not traces, opacity=0.6, hoverinfo="skip")
+        g.update(name=plotly_text(base_name), legendgroup="baseline", showlegend=not traces, opacity=0.6,
+                 hoverinfo="skip", legendrank=1)
         if "line" in g or "lines" in str(g.get("mode", "lines")):
             g["line"] = {"color": GHOST, "width": 1.4, "dash": "dot"}
         if "marker" in g:
             g["marker"] = {**{k: v for k, v in g["marker"].items() if k in ("size", "symbol")}, "color": GHOST}
         traces.append(g)
-    out.data = traces + out.data
-    # a second title line (a legend title would push the legend's own entries off a 470 px panel)
-    title = out.layout.setdefault("title", {})
-    title["text"] = f"{title.get('text', '')}<br><span style=\"font-size:10px;color:#555\">{plotly_text(legend)}</span>"
+    # an entry without data for "now" (the live traces keep their own names), after the baseline's
+    now = {"type": "scatter", "x": [None], "y": [None], "mode": "lines", "name": plotly_text(now_name),
+           "line": {"color": "#1f5fa8", "width": 2}, "legendrank": 2, "hoverinfo": "skip"}
+    out.data = traces + [now] + out.data
+    # the two long entries take a legend row each (the legend sits between the title and the plot)
     margin = out.layout.setdefault("margin", {})
-    margin["t"] = margin.get("t", 47) + 14
+    margin["t"] = margin.get("t", 47) + 34
     return out
 
 

@@ -101,12 +101,9 @@ def test_baseline_ghost_key_numbers_and_the_report(server, browser, tmp_path_fac
     wait_status(page, "Plots: updated")
     page.wait_for_function("() => [...document.querySelectorAll('td')].some(td => /^[+-]\\d+\\.\\d %$/.test("
                            "td.textContent.trim()) && td.textContent.trim() !== '+0.0 %')", timeout=120_000)
-    legend = [t[t.index("baseline: "):] for t in titles(page) if "baseline: " in t]
-    assert any(t.startswith("baseline: cnh-28-43, tip relief 16/18 µm, 470 N m (uploaded: table1.toml)")
-               and "now: cnh-28-43, tip relief 4/18 µm, 470 N m (edited in the browser)"
-               in t for t in legend), legend
     names = page.evaluate("() => [...document.querySelectorAll('.legendtext')].map(e => e.textContent)")
-    assert "baseline" in names
+    assert "baseline: cnh-28-43, tip relief 16/18 µm, 470 N m (uploaded: table1.toml)" in names, names
+    assert "now: cnh-28-43, tip relief 4/18 µm, 470 N m (edited in the browser)" in names
     settle(page)
     close_notices(page)
     page.screenshot(path=shot(tmp_path_factory, "review-baseline.png"))

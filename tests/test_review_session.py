@@ -126,10 +126,9 @@ def test_baseline_ghost_key_numbers_and_report(session):
     field(s, "pinion.relief.tip_magnitude_m").user_sets(5.0, FakeClient())
     assert s.inbox.wait_idle()
     answer_latest(s, pl)
-    names = [tr.get("name") for tr in s.plots.time.figure.data]
-    assert "baseline" in names
-    title = s.plots.time.figure.layout["title"]["text"]
-    assert "baseline: Table 1 relief ‹b› · now: cnh-28-43, tip relief 5/18 µm" in title  # no tag of the user's
+    names = [tr.get("name") for tr in s.plots.time.figure.data if tr.get("showlegend", True)]
+    assert names[:2] == ["baseline: Table 1 relief ‹b›", "now: cnh-28-43, tip relief 5/18 µm, 470 N m (edited in "
+                                                             "the browser)"]  # no tag of the user's
     table = text(s.review_panel.key_numbers)
     assert "k_pp (N/µm)" in table and "%" in table and "&lt;b&gt;" not in table  # unescaped once: plain text
     assert "<b>" not in s.review_panel.key_numbers.content.replace("<b>updating", "")
