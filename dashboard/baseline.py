@@ -50,12 +50,13 @@ class Variants:
 
     def __init__(self):
         self._items: collections.OrderedDict[str, Snapshot] = collections.OrderedDict()
+        self._used: dict[str, int] = {}  # name -> times given (a name is never given twice in a session)
         self.baseline: str | None = None
 
     def add(self, snap: Snapshot) -> str:
-        name, i = snap.name, 2
-        while name in self._items:  # a second "variant" is "variant (2)"
-            name, i = f"{snap.name} ({i})", i + 1
+        n = self._used.get(snap.name, 0) + 1
+        self._used[snap.name] = n
+        name = snap.name if n == 1 else f"{snap.name} ({n})"  # a second "variant" is "variant (2)"
         snap.name = name
         self._items[name] = snap
         while len(self._items) > MAX_VARIANTS:

@@ -28,7 +28,11 @@ class GearEditing:
         self.show_checks()
 
     def show_checks(self, refused: str = "") -> None:
-        self.form.show_checks(geometry_checks(self.state.base_case.pair).lines, refused=refused)
+        self.form.show_checks(self._source() + geometry_checks(self.state.base_case.pair).lines, refused=refused)
+
+    def _source(self) -> tuple[str, ...]:
+        """Where the pair shown comes from (the preset dropdown still names the preset it started from)."""
+        return (f"pair: {self.label or 'as the preset ' + self.state.settings.preset}",)
 
     def preset_loaded(self) -> None:
         """A preset (or an uploaded case) became the base: the form shows it."""
@@ -50,7 +54,7 @@ class GearEditing:
         self._use_pair(case)
 
     def show_checks_of(self, case) -> None:
-        self.form.show_checks(geometry_checks(case.pair).lines)
+        self.form.show_checks(self._source() + geometry_checks(case.pair).lines)
 
     def upload(self, name, content) -> None:
         shown = safe_name(name)

@@ -8,6 +8,7 @@ of another pair has another 2b and ω_n), and the baseline's figure of the same 
 from __future__ import annotations
 
 import math
+import time
 
 from solver.validation import InputError
 
@@ -17,6 +18,7 @@ from .baseline import NO_NAME, Snapshot, Variants, bounded_name, comparison_rows
 from .figures_engineering import monte_carlo_bands, stiffness_ste
 from .panels.review_panel import NO_BASELINE
 from .review_jobs import DAMPING_FORCE, MonteCarloRequest
+from .session_results import PROGRESS_INTERVAL_S
 
 ISO_VALIDITY = ("valid for ε_γ > 1, the pair as one mass-spring system (no shafts, bearings, housing), no "
                 "contact loss; sub-critical ignores the resonances near N = 1/2, 1/3; in the main resonance a "
@@ -34,6 +36,7 @@ class DesignReview:
         self._gear_label, self._post, self._allowed, self._status_error = gear_label, post, allowed, status_error
         self._mc_factory = mc_lane_factory or self._own_lane
         self._own_mc_lane = None
+        self._mc_shown_s = 0.0  # monotonic time of the last progress line sent
         self.variants = Variants()
         self.raw: dict = {}  # plot key -> the last raw figure
         self.iso = None
@@ -228,6 +231,10 @@ class DesignReview:
             return
         show = lambda text: self.panel.show_lines(self.panel.mc_status, [text])  # noqa: E731
         if ev.kind == "progress":
+            now = time.monotonic()
+            if now - self._mc_shown_s < PROGRESS_INTERVAL_S:  # thousands of ticks: at most 4 reach the browser a second
+                return
+            self._mc_shown_s = now
             show(f"Monte Carlo: {100.0 * ev.done / max(ev.total, 1):.0f} % ({ev.done} of {ev.total} speed solves)")
         elif ev.kind == "result":
             self._mc_stats = ev.result
