@@ -7,6 +7,8 @@ memory, parsed as data (never written, never a path).
 """
 from __future__ import annotations
 
+import threading
+
 from ..gear_data import GEAR_FIELDS, PAIR_FIELDS, PINION_FIELDS, UPLOAD_MAX_BYTES, form_values
 from ..plain_text import plain
 
@@ -23,7 +25,8 @@ class GearForm:
         self.on_upload = on_upload
         self.widgets: dict = {}
         self._values = form_values(case)
-        self._uploads: list = []
+        # browsers connect on several threads at once, and a folder handle takes one `with` at a time
+        self._folder_lock = threading.Lock()
         if folder is not None:
             with folder:
                 self._build(gui)
@@ -50,7 +53,7 @@ class GearForm:
     def add_upload(self, gui, allow_upload) -> object:
         """An upload button on ``gui`` (a client's own GUI: viser sends the upload's acks on that GUI's channel),
         inside the form's folder, let through by the firewall's ``allow_upload`` (bounded, .toml only)."""
-        with self.folder:
+        with self._folder_lock, self.folder:
             up = gui.add_upload_button("Upload gear data (TOML)", mime_type=".toml",
                                        hint=f"a case TOML (at most {UPLOAD_MAX_BYTES // 1024} kB): replaces the pair "
                                             "if the loader accepts it; a refused file changes nothing")
@@ -61,7 +64,6 @@ class GearForm:
             if event.client is not None:
                 self.on_upload(up.value.name, up.value.content, event.client)
 
-        self._uploads.append(up)
         return up
 
     # --- the session's thread ---
