@@ -148,10 +148,11 @@ def main() -> None:
     print(f"load average {load[0]:.1f} {load[1]:.1f}; animation {'on' if args.animation else 'off'}; "
           f"headless Chromium 1600x1000, software WebGL; {args.edits} edits")
     for j, what in enumerate(("stiffness plot", "every visible plot", "3D meshes sent")):
-        gm, bm = np.nanmedian(g[:, j]), np.nanmedian(b[:, j])
+        gm = np.nanmedian(g[:, j])
         if j == 2:  # a torque change sends no meshes: no baseline for this one
             print(f"{what:28s} gear change median {gm:6.0f} ms (max {np.nanmax(g[:, j]):.0f})")
             continue
+        bm = np.nanmedian(b[:, j])
         print(f"{what:28s} gear change median {gm:6.0f} ms (max {np.nanmax(g[:, j]):.0f}); torque change "
               f"{bm:6.0f} ms; ratio {gm / bm:.2f}")
 
