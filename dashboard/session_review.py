@@ -10,7 +10,12 @@ from __future__ import annotations
 import math
 import time
 
-from solver.validation import InputError
+# Imported here, when the server starts (one thread): the lanes' reader threads unpickle results holding their
+# classes (DynamicFactor, SpeedStatistics), and a first import of one module from two threads at once deadlocked
+# (a private sandbox's reader died with importlib's _DeadlockError, its plots then stayed "solving…").
+from solver.analysis import dynamic_factor, iso6336_case, iso6336_kv, mc_speed  # noqa: F401
+from solver import units as solver_units
+from solver.validation import InputError, integer
 
 from . import units_view
 from .export_gate import GATE
@@ -18,6 +23,7 @@ from .baseline import NO_NAME, Snapshot, Variants, bounded_name, comparison_rows
 from .figures_engineering import monte_carlo_bands, stiffness_ste
 from .panels.review_panel import NO_BASELINE
 from .review_jobs import DAMPING_FORCE, MonteCarloRequest
+from .review_report import review_html
 from .session_results import PROGRESS_INTERVAL_S
 
 ISO_VALIDITY = ("valid for ε_γ > 1, the pair as one mass-spring system (no shafts, bearings, housing), no "
@@ -126,8 +132,7 @@ class DesignReview:
         self.key_numbers()
 
     def _iso(self):
-        from solver.analysis.iso6336_case import inputs_from_case, iso_kv_at_speed
-
+        inputs_from_case, iso_kv_at_speed = iso6336_case.inputs_from_case, iso6336_case.iso_kv_at_speed
         res, case = self.state.point_result, self.state.point_case
         if getattr(res, "stiffness", None) is None or res.scale is None:
             return None
@@ -142,8 +147,8 @@ class DesignReview:
         return int(str(self.panel.grade.value).split("=")[1])
 
     def engineer_lines(self) -> list[str]:
-        from solver.units import dte_um, mesh_frequency_hz, pinion_rpm
-
+        dte_um, mesh_frequency_hz, pinion_rpm = (solver_units.dte_um, solver_units.mesh_frequency_hz,
+                                                 solver_units.pinion_rpm)
         res = self.state.point_result
         lines = []
         speed = float(res.response.speed)
@@ -201,8 +206,6 @@ class DesignReview:
     def mc_run(self) -> None:
         st, p = self.state, self.panel
         try:
-            from solver.validation import integer
-
             n = integer("Realisations N", _whole(p.mc_n.value), lo=2, hi=500)
             points = integer("Monte Carlo speeds", _whole(p.mc_points.value), lo=8, hi=200)
         except InputError as err:
@@ -253,8 +256,6 @@ class DesignReview:
 
     # --- the report ---
     def report(self, client) -> None:
-        from .review_report import review_html
-
         base = self.variants.current
         now = self.snapshot(self.now_name())
         figures = [(title, fig) for title, fig in self.plots.figures()]
