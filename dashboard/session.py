@@ -27,16 +27,20 @@ from .jobs import PointRequest, SweepRequest
 from .panels.controls import ControlsPanel
 from .panels.exports import ExportsPanel, ExportSnapshot, export_files
 from .panels.field_marks import FieldMarks
+from .panels.gear_form import GearForm
 from .panels.page import add_page_fixes
 from .panels.phone import add_phone_layout
 from .panels.plots import PlotsPanel
+from .panels.review_panel import ReviewPanel
 from .panels.status import StatusPanel
 from .presentation import Presentation
 from .params import BY_KEY, SETTINGS
 from .scene3d import GearScene
+from .session_gear import GearEditing
 from .session_refusals import PICKER_FIELD, Refusals
 from .session_results import ResultViews
 from .session_section import SectionJobs
+from .session_review import DesignReview
 from .settings import CUSTOM, case_from_settings, iso_tolerance_um, matching_grade, new_seed, settings_from_case
 from .state import Inbox, SessionState
 from .warmup_status import WarmupStatus
@@ -46,6 +50,13 @@ SWEEP_DEBOUNCE_S = 0.25  # a case change restarts the sweep once the sliders res
 # The slider values a grade or a new gear set keeps as the widgets show them (they change tolerance / seed only)
 _KEPT_ON_REDRAW = tuple(p.key for p in SETTINGS if p.change in ("case", "speed") and p.key not in
                         ("tolerance_um", "seed"))
+
+
+def _drawn(pair) -> tuple:
+    """What the 3D view draws of a pair (the teeth are drawn without relief, mass and inertia do not show)."""
+    keep = ("teeth", "module_m", "pressure_angle_deg", "tip_diameter_m", "root_diameter_m", "face_width_m",
+            "rack_tip_radius_m", "bore_diameter_m", "profile_shift", "tooth_thickness_m")
+    return tuple(getattr(g, k) for g in (pair.pinion, pair.gear) for k in keep) + (pair.a_m,)
 
 
 @dataclass
@@ -69,7 +80,8 @@ class Session:
     """
 
     def __init__(self, *, gui, scene, atomic, library: CaseLibrary, preset: str, speed: float, lanes_factory,
-                 animation: bool = True, view: dict | None = None, flush=None, gears=None, present: bool = False):
+                 animation: bool = True, view: dict | None = None, flush=None, gears=None, present: bool = False,
+                 mc_lane_factory=None):
         self.library = library
         self.may_control = None  # set by the shared room when a presenter key guards the controls
         self.on_settings = None  # set when a state file keeps the settings
@@ -95,6 +107,12 @@ class Session:
         self.marks = FieldMarks(gui)
         self.controls = ControlsPanel(gui, presets=library.names(), settings=settings, on_change=self._user_change)
         self.controls.grade.value = matching_grade(base.pair, settings.tolerance_um)
+        self.gear_form = GearForm(gui, case=base, folder=self.controls.folders.get(BY_KEY["preset"].folder),
+                                  on_field=lambda key, client: self._allowed(client) and self.inbox.post(
+                                      self.gear_edit.field_changed, key),
+                                  on_download=lambda client: self.inbox.post(self._export, "toml", client),
+                                  on_upload=lambda name, content, client: self._allowed(client) and self.inbox.post(
+                                      self.gear_edit.upload, name, content))
         self.exports = ExportsPanel(gui, on_export=lambda kind, client: self.inbox.post(self._export, kind, client))
         self.plots = PlotsPanel(gui, speed=settings.speed, on_goto_speed=self._user_goto_speed,
                                 on_section=self._user_section)
@@ -105,12 +123,23 @@ class Session:
         self.gears.set_pair(base.pair)
         self.refusals = Refusals(state=self.state, controls=self.controls, marks=self.marks, status=self.status,
                                  plots=self.plots)
+        self.gear_edit = GearEditing(state=self.state, form=self.gear_form, marks=self.marks, status=self.status,
+                                     use_pair=self._use_pair, use_case=self._use_case,
+                                     raw_inputs=self.controls.raw_values)
         self.results = ResultViews(state=self.state, status=self.status, plots=self.plots, controls=self.controls,
                                    gears=self.gears, flush=self._flush, warmup_done=self._warmup_done,
                                    request_point=self._request_point)
         self.results.section = SectionJobs(state=self.state, status=self.status, controls=self.plots.section,
                                            lane=self.lanes.sweep, redraw=self.results.draw_point,
                                            request_sweep=self._request_sweep)
+        self.review_panel = ReviewPanel(gui, plots=self.plots,
+                                        on_action=lambda kind, client: self.review.action(kind, client))
+        self.review = DesignReview(state=self.state, panel=self.review_panel, plots=self.plots, status=self.status,
+                                   gear_label=lambda: self.gear_edit.label, results=self.results,
+                                   mc_lane_factory=mc_lane_factory, post=self.inbox.post, allowed=self._allowed,
+                                   status_error=self.status_error)
+        self._pair_to_draw = None  # an edited pair's meshes, sent once its first result is drawn
+        self.results.after_point, self.results.after_sweeps = self._after_point, self.review.key_numbers
         self.gears.start()
         self.inbox.post(self._start)
 
@@ -124,7 +153,8 @@ class Session:
 
     def exempt_uuids(self) -> list[str]:
         """Inputs anyone may use, presenter or not (a download goes to the clicker only)."""
-        return [h._impl.uuid for h in self.exports.handles() + [self.controls.reset_view]]
+        return [h._impl.uuid for h in self.exports.handles() + [self.controls.reset_view, self.gear_form.download]
+                + self.review_panel.exempt()]
 
     # --- from other threads: each posts to the inbox ---
     def report_input_error(self, reason: str, handle=None) -> None:
@@ -234,25 +264,51 @@ class Session:
             self._schedule_sweep()
 
     def _load_preset(self, name: str, *, speed: float | None = None) -> None:
-        st = self.state
         try:
             base = self.library.load(name)
         except InputError as err:
             self.refusals.report(str(err))
             return
+        self._use_case(base, name=name, speed=speed)
+
+    def _use_case(self, base, label: str = "", *, name: str | None = None, speed: float | None = None) -> None:
+        """A new base case (a preset, or an uploaded file: ``label``): its settings, 3D gears and solves."""
+        st = self.state
         st.base_case = base
-        st.settings = settings_from_case(base, name, self.controls.value("speed") if speed is None else speed,
+        st.settings = settings_from_case(base, st.settings.preset if name is None else name,
+                                         self.controls.value("speed") if speed is None else speed,
                                          previous=st.settings)
         self.controls.show(st.settings, grade=matching_grade(base.pair, st.settings.tolerance_um))
         st.case = base
         self.refusals.lock_table_widgets()
+        self._pair_to_draw = None
         self.gears.set_pair(base.pair)
         if self.on_pair_changed is not None:
             self.on_pair_changed(base.pair)
+        if name is not None:
+            self.gear_edit.label = ""
+        self.gear_edit.preset_loaded()
         st.sweep_runs = []
         self.results.refresh_info()
         self._request_point()
         self._request_sweep()
+
+    def _use_pair(self, base) -> None:
+        """An edited gear pair (same operating point and settings): the 3D gears follow, then the solves."""
+        drawn = _drawn(self.state.base_case.pair) != _drawn(base.pair)
+        self.state.base_case = base
+        if drawn:  # new meshes only when the drawn teeth change, and after the plots (_after_point)
+            self._pair_to_draw = base.pair
+        self._case_changed()
+        self.results.refresh_info()
+
+    def _after_point(self) -> None:
+        """After a point result is drawn (or its solve failed): the review's views, then a gear pair's new meshes
+        (sent before the answer, the browser would apply the plots only after rendering them)."""
+        self.review.point_drawn()
+        if self._pair_to_draw is not None:
+            self.gears.set_pair(self._pair_to_draw)
+            self._pair_to_draw = None
 
     def _goto_speed(self, speed) -> None:
         p = BY_KEY["speed"]
@@ -299,7 +355,7 @@ class Session:
         runs = st.sweep_runs if st.sweep_case == st.case else []
         init, st.start_note = attractors.start_state(runs, s.start_from, s.speed)
         self.results.section.point_requested(st.case, s.speed)
-        gen = self.lanes.point.submit("dashboard.jobs:point", PointRequest(st.case, s.speed, init),
+        gen = self.lanes.point.submit("dashboard.review_jobs:point", PointRequest(st.case, s.speed, init),
                                       key=("point", st.case, s.speed, init))
         st.point_case = st.case
         self.plots.follow_speed(s.speed)
@@ -363,6 +419,7 @@ class Session:
         if self._warmup is not None:
             self._warmup.cancel()
         self.gears.stop()
+        self.review.close()
         if self._sweep_timer is not None:
             self._sweep_timer.cancel()
         self.inbox.close()

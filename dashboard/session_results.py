@@ -23,6 +23,7 @@ class ResultViews:
         self.state, self.status, self.plots, self.controls, self.gears = state, status, plots, controls, gears
         self._flush, self._warmup_done, self._request_point = flush, warmup_done, request_point
         self.section = None  # the session's SectionJobs: its events come on the sweep lane, its result is drawn here
+        self.after_point = self.after_sweeps = lambda: None  # the design review's views (session_review.py)
 
     def submitted(self, gen: int, what: str) -> None:
         """A point request went out: its time and description, for the status line of its answer."""
@@ -54,6 +55,7 @@ class ResultViews:
         elif ev.kind == "error":
             self.plots.set_busy("point", False, "not updated: the solve failed")
             status.line.set(point="Plots: the solve failed", error=ev.message.splitlines()[0])
+            self.after_point()
         elif ev.kind == "restarted":
             status.line.set(error=f"the solver was restarted: {ev.message}")
         elif ev.kind == "ready":
@@ -126,6 +128,7 @@ class ResultViews:
             st.marker_dirty = False
             self._flush()
             self.redraw_sweeps()
+        self.after_point()
         self.gears.resume()
 
     def matching_runs(self) -> list:
@@ -140,6 +143,7 @@ class ResultViews:
                                refining=st.sweep_refining, point=point, point_label=str(st.settings.start_from))
         if point is not None:
             self.plots.set_sweep_note(attractors.comparison(point, st.sweep_runs, st.settings.start_from))
+        self.after_sweeps()
 
     def refresh_info(self) -> None:
         st = self.state

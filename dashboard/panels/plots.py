@@ -28,7 +28,8 @@ class PlotsPanel:
     def __init__(self, gui, *, speed: float, on_goto_speed, on_section=None):
         self.on_goto_speed = on_goto_speed
         self.style = SCREEN  # dashboard/figures/style.py; set_style() redraws in another one
-        self._built: dict = {}  # plot handle -> its figure as built (unstyled), so a style change can redraw it
+        self._built: dict = {}  # id(handle) -> (handle, its figure as built, unstyled): a style change redraws it
+        self.decorate = lambda key, fig: fig  # the design review's units and baseline ghost (session_review.py)
         # one badge line above each plot ("updating…" / what it shows): a fixed line, so nothing moves
         self.badges: dict[str, list] = {"point": [], "sweep": []}
         self.point_panel = point = gui.add_panel()
@@ -43,6 +44,7 @@ class PlotsPanel:
         with point.add_tab("Spectrum"):
             self.badges["point"].append(gui.add_html(_badge(True)))
             self.spectrum = gui.add_plotly(F.empty("Spectrum"), aspect=0.62, config=_PLOT_CONFIG)
+        self.point_panel = point  # more tabs are added by the design review
         point.dock_right()
         point.set_width(470)
         self.sweep_panel = sweeps = gui.add_panel()
@@ -55,6 +57,7 @@ class PlotsPanel:
             self.badges["sweep"].append(gui.add_html(_badge(True)))
             self.bif = gui.add_plotly(F.empty("Bifurcation diagram"), aspect=0.62, config=_PLOT_CONFIG)
             bif_picker = self._speed_picker(gui, speed)
+        self.sweep_panel = sweeps
         sweeps.dock_below(point)
         self.pickers = (af_picker, bif_picker)  # (speed box, Go button, notable speeds) each
 
@@ -96,15 +99,17 @@ class PlotsPanel:
     def draw_point(self, resp, *, show_x: bool = False, show_error: bool, show_contact: bool, flush,
                    notes=(), badge: str = "", section=None) -> None:
         """``badge``: the λ₁ / K line for the phase portrait; ``section``: a dense Poincaré section of this point."""
-        self._show(self.time, F.time_history(resp, show_x=show_x, show_error=show_error, show_contact=show_contact))
+        self.show(self.time, self.decorate("time", F.time_history(resp, show_x=show_x, show_error=show_error,
+                                                                   show_contact=show_contact)))
         self.readout.content = _readout([contact_view.readout(resp, F.period_text(resp)), *notes])
         self.set_busy("point", False, f"Ω = {float(resp.speed):.3f}")
         # The time history goes out alone first: the browser redraws every mounted plot of a message window in
         # one go (hidden tabs included), so the others follow in the next window.
         flush()
         phase = F.phase_portrait(resp, badge=badge)
-        self._show(self.phase, overlays.section_on_phase(phase, section) if section is not None else phase)
-        self._show(self.spectrum, F.spectrum(resp))
+        phase = overlays.section_on_phase(phase, section) if section is not None else phase
+        self.show(self.phase, self.decorate("phase", phase))
+        self.show(self.spectrum, self.decorate("spectrum", F.spectrum(resp)))
 
     def draw_sweeps(self, runs, *, current_speed: float, refining: bool, point=None, point_label: str = "") -> None:
         """The diagrams; ``point``: the point solve's Response, drawn at its speed (None: it is of another case)."""
@@ -117,11 +122,12 @@ class PlotsPanel:
             overlays.point_on_bifurcation(bif, point, point_label)
         else:
             self.set_sweep_note("")
-        self._show(self.af, af)
-        self._show(self.bif, bif)
+        self.show(self.af, self.decorate("af", af))
+        self.show(self.bif, self.decorate("bif", bif))
 
-    def _show(self, handle, fig) -> None:
-        self._built[id(handle)] = fig
+    def show(self, handle, fig) -> None:
+        """Draw ``fig`` on ``handle`` (any plot of the page: the design review's tabs too) in the current style."""
+        self._built[id(handle)] = (handle, fig)
         handle.figure = self.style.apply(copy.deepcopy(fig)) if not self.style.is_screen else fig
 
     def plot_handles(self) -> dict:
@@ -133,9 +139,9 @@ class PlotsPanel:
         """Draw every plot in ``style`` (dashboard/figures/style.py) from the figures as built."""
         self.style = style
         for handle in self.plot_handles().values():
-            fig = self._built.get(id(handle))
-            if fig is None:  # still the "waiting" placeholder
-                fig = self._built[id(handle)] = handle.figure
+            if id(handle) not in self._built:  # still the "waiting" placeholder
+                self._built[id(handle)] = (handle, handle.figure)
+        for handle, fig in self._built.values():
             handle.figure = style.apply(copy.deepcopy(fig))
 
     def set_sweep_note(self, note: str) -> None:
