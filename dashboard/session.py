@@ -22,10 +22,9 @@ from solver.validation import InputError, in_range
 
 from . import attractors
 from .case_library import CaseLibrary
-from .export_gate import GATE
 from .jobs import PointRequest, SweepRequest
 from .panels.controls import ControlsPanel
-from .panels.exports import ExportsPanel, ExportSnapshot, export_files
+from .panels.exports import ExportsPanel, ExportSnapshot, send_export
 from .panels.field_marks import FieldMarks
 from .panels.gear_form import GearForm
 from .panels.page import add_page_fixes
@@ -36,7 +35,7 @@ from .panels.status import StatusPanel
 from .presentation import Presentation
 from .params import BY_KEY, SETTINGS
 from .scene3d import GearScene
-from .session_gear import GearEditing
+from .session_gear import GearEditing, drawn_geometry
 from .session_refusals import PICKER_FIELD, Refusals
 from .session_results import ResultViews
 from .session_section import SectionJobs
@@ -50,13 +49,6 @@ SWEEP_DEBOUNCE_S = 0.25  # a case change restarts the sweep once the sliders res
 # The slider values a grade or a new gear set keeps as the widgets show them (they change tolerance / seed only)
 _KEPT_ON_REDRAW = tuple(p.key for p in SETTINGS if p.change in ("case", "speed") and p.key not in
                         ("tolerance_um", "seed"))
-
-
-def _drawn(pair) -> tuple:
-    """What the 3D view draws of a pair (the teeth are drawn without relief, mass and inertia do not show)."""
-    keep = ("teeth", "module_m", "pressure_angle_deg", "tip_diameter_m", "root_diameter_m", "face_width_m",
-            "rack_tip_radius_m", "bore_diameter_m", "profile_shift", "tooth_thickness_m")
-    return tuple(getattr(g, k) for g in (pair.pinion, pair.gear) for k in keep) + (pair.a_m,)
 
 
 @dataclass
@@ -295,7 +287,7 @@ class Session:
 
     def _use_pair(self, base) -> None:
         """An edited gear pair (same operating point and settings): the 3D gears follow, then the solves."""
-        drawn = _drawn(self.state.base_case.pair) != _drawn(base.pair)
+        drawn = drawn_geometry(self.state.base_case.pair) != drawn_geometry(base.pair)
         self.state.base_case = base
         if drawn:  # new meshes only when the drawn teeth change, and after the plots (_after_point)
             self._pair_to_draw = base.pair
@@ -396,20 +388,10 @@ class Session:
                 self.status.set(error=f"could not save the state file: {exc}")
 
     def _export(self, kind: str, client) -> None:
-        """The snapshot is taken here, in order with the state; the file is built and sent on the one export
-        thread, at most one export per client at a time (dashboard/export_gate.py bounds the memory)."""
+        """The snapshot is taken here, in order with the state; the file is built and sent on the export thread."""
         st = self.state
         snap = ExportSnapshot(st.case, st.settings, st.point_result, list(st.sweep_runs), self.plots.figures())
-        GATE.submit(client.client_id, client, lambda: self._send_export(kind, snap, client))
-
-    def _send_export(self, kind: str, snap: ExportSnapshot, client) -> None:
-        try:
-            files = export_files(kind, snap)
-        except Exception as exc:  # an export must never take the server down
-            self.status_error(f"export failed: {exc}")
-            return
-        for filename, content in files:
-            client.send_file_download(filename, content, save_immediately=True)
+        send_export(kind, snap, client, on_error=self.status_error)
 
     def status_error(self, text: str) -> None:
         """An error to show from another thread."""

@@ -13,6 +13,13 @@ from solver.validation import InputError
 from .gear_data import case_from_form, case_from_upload, form_key_of, geometry_checks, safe_name
 
 
+def drawn_geometry(pair) -> tuple:
+    """What the 3D view draws of a pair (the teeth are drawn without relief, mass and inertia do not show)."""
+    keep = ("teeth", "module_m", "pressure_angle_deg", "tip_diameter_m", "root_diameter_m", "face_width_m",
+            "rack_tip_radius_m", "bore_diameter_m", "profile_shift", "tooth_thickness_m")
+    return tuple(getattr(g, k) for g in (pair.pinion, pair.gear) for k in keep) + (pair.a_m,)
+
+
 class GearEditing:
     """Args:
         state: the session's SessionState; form: the GearForm; marks, status: the FieldMarks and StatusPanel.

@@ -8,6 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..export import data_json, figures_html, point_csv, setting_toml, sweeps_csv
+from ..export_gate import GATE
 
 KINDS = {  # key -> (button label, hint)
     "html": ("Figures (HTML)", "all current plots in one offline HTML file"),
@@ -46,6 +47,21 @@ def export_files(kind: str, snap: ExportSnapshot) -> list[tuple[str, bytes]]:
         text = data_json(setting_toml(snap.case, snap.settings), snap.point_result, snap.sweep_runs)
         return [(f"{name}-data.json", text.encode())]
     raise ValueError(f"unknown export kind {kind!r}")
+
+
+def send_export(kind: str, snap: ExportSnapshot, client, *, on_error) -> None:
+    """Build the files on the one export thread, at most one export per client at a time (dashboard/export_gate.py
+    bounds the memory), and send them to that client; a failure is reported by ``on_error(text)``."""
+    def build_and_send():
+        try:
+            files = export_files(kind, snap)
+        except Exception as exc:  # an export must never take the server down
+            on_error(f"export failed: {exc}")
+            return
+        for filename, content in files:
+            client.send_file_download(filename, content, save_immediately=True)
+
+    GATE.submit(client.client_id, client, build_and_send)
 
 
 class ExportsPanel:
