@@ -18,7 +18,7 @@ dashboard: $(STAMP)  ## start the dashboard on the default preset (http://127.0.
 	$(VENV)/bin/python run_dashboard.py $(ARGS)
 
 test: $(STAMP)  ## the default test suite (< 10 min on 2 cores)
-	$(VENV)/bin/python -m pytest -q $(ARGS)
+	$(VENV)/bin/python -m pytest -q --durations=15 $(ARGS)
 
 test-slow: $(STAMP)  ## the slow checks (CI runs them after `make test`)
 	$(VENV)/bin/python -m pytest -q -m slow $(ARGS)

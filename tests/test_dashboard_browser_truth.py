@@ -10,7 +10,7 @@ import pytest
 from test_dashboard_browser import browser, server, slider, status, wait_status  # noqa: F401
 from test_dashboard_browser_views import pick, plot_js, shot
 
-pytestmark = [pytest.mark.browser, pytest.mark.timeout(600)]
+pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.timeout(600)]  # slow: keeps the default suite < 10 min
 
 # every finite y of the data traces (not the edge marks on the hidden axis y9) and the drawn y range
 DATA_Y_JS = """(g) => {

@@ -12,7 +12,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 import bench_load  # noqa: E402
 from lecture_timings import TAB_ARM_JS as TAB_WATCH_JS, camera_sent  # noqa: E402
 
-pytestmark = [pytest.mark.browser]
+pytestmark = [pytest.mark.browser, pytest.mark.slow]  # slow: the default suite stays < 10 min on 2 cores
 if not Path(bench_load.CHROMIUM).exists():
     pytest.skip("needs /usr/bin/chromium", allow_module_level=True)
 sync_api = pytest.importorskip("playwright.sync_api")
@@ -102,6 +102,7 @@ def test_presentation_mode_at_1280x720(pw):
         for tab in ("Time history", "Amplitude–frequency"):
             plot = page.locator(".js-plotly-plot").filter(has=page.locator(".gtitle", has_text=tab.split("–")[0]))
             plot.first.hover()
+            in_panel = plot.first.bounding_box()
             plot.first.locator("xpath=..").locator("button").first.click()
             modal = page.locator(".mantine-Modal-content .js-plotly-plot")
             modal.wait_for()
@@ -110,7 +111,8 @@ def test_presentation_mode_at_1280x720(pw):
                                    ".getBoundingClientRect(); return r.top >= 0 && r.bottom <= innerHeight && "
                                    "(r.width > 0.7 * innerWidth || r.height > 0.65 * innerHeight); }", timeout=10_000)
             box = modal.bounding_box()
-            assert box["width"] > 460 and box["height"] > 460, (tab, box)  # the panels show 430-460 px wide
+            # larger than in its panel both ways (the page keeps the plot's aspect: a wide time history is not tall)
+            assert box["width"] > in_panel["width"] and box["height"] > in_panel["height"], (tab, box, in_panel)
             sizes = modal.evaluate("(p) => Array.from(p.querySelectorAll('g[class$=\"tick\"] text'))"
                                    ".map((t) => parseFloat(getComputedStyle(t).fontSize))")
             assert sizes and min(sizes) >= 16, (tab, sizes)

@@ -15,7 +15,7 @@ from solver.case_io import load_case
 from test_dashboard_browser import (ROOT, browser, close_notices, png_pixels, server, settle,  # noqa: F401
                                     status, wait_status)
 
-pytestmark = [pytest.mark.browser, pytest.mark.timeout(400)]
+pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.timeout(400)]  # slow: keeps the default suite < 10 min
 
 SHOTS = {"review-form.png", "review-baseline.png", "review-stiffness.png", "review-report.png"}
 
@@ -79,8 +79,9 @@ def test_upload_replaces_the_pair_and_a_bad_file_is_refused_with_its_field(serve
     wait_status(page, "upload refused, nothing changed")
     assert "pinion.module_m must be <= 0.1 m" in status(page)
     assert any("ε_α = 1.755" in t for t in titles(page))  # the pair stays
+    # the reason is written under the field's row (dashboard/panels/field_marks.py: the row's ::after)
     assert "pinion.module_m" in page.locator("label", has_text="Module m").first.evaluate(
-        "e => getComputedStyle(e, '::after').content")
+        "e => getComputedStyle(e.closest('p').parentElement.parentElement.parentElement, '::after').content")
 
 
 def test_baseline_ghost_key_numbers_and_the_report(server, browser, tmp_path_factory):
