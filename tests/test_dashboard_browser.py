@@ -379,6 +379,7 @@ def test_two_browsers_share_the_state(server, browser):
     assert plot_d(a) == plot_d(b)  # both show the same solve
 
 
+@pytest.mark.slow  # 77 s of software WebGL frames: the default suite stays < 10 min (CI runs it with the slow checks)
 def test_3d_view_renders_and_animates(server, browser, tmp_path_factory):
     url, _ = server
     page = browser(url, width=1280, height=800)
