@@ -40,7 +40,7 @@ def amplitude_frequency(sweeps, *, current_speed: float | None = None, refining:
         sweeps: iterable of (label, SweepResult, is_reference) with is_reference True for the run without errors.
         current_speed: where the marker goes (the speed slider).
     """
-    from ..sweep_marks import valid_mask, mark_invalid
+    from ..sweep_marks import valid_mask
 
     sweeps = list(sweeps)
     fig = Fig().band(-0.5, 0.5, opacity=0.15)
@@ -59,12 +59,7 @@ def amplitude_frequency(sweeps, *, current_speed: float | None = None, refining:
     _marker(fig, current_speed)
     _layout(fig, title="Amplitude–frequency" + (" (refining…)" if refining else ""),
             xaxis=OMEGA_TITLE, yaxis="max, min of x̄", legend_rows=2 if len(sweeps) > 2 else 1)
-    fig.update_layout(**_X_TITLE_ROOM)
-    yr = _range(np.concatenate(ys), include=(0.5,)) if ys else None
-    if yr:
-        fig.update_layout(yaxis=dict(range=yr))
-    mark_invalid(fig, sweeps, yr)
-    return _legend_in_columns(fig)
+    return _finish_diagram(fig, sweeps, ys)
 
 
 # Kahraman & Singh's regimes (solver.analysis.regimes), coloured as the 3D contact highlights: drive contact
@@ -79,7 +74,7 @@ def bifurcation(sweeps, *, current_speed: float | None = None, refining: bool = 
     """Poincaré points of x̄ against Ω (one column per speed), coloured by regime (impact class, or chaotic where
     the sweep carries the chaos analysis: dashboard.jobs.ClassifiedSweep); forward dots, backward open diamonds.
     Invalid speeds (unbounded, beyond validity) are marks at the top edge, outside the autorange."""
-    from ..sweep_marks import mark_invalid, regime_labels, valid_mask
+    from ..sweep_marks import regime_labels, valid_mask
 
     fig = Fig()
     items = [s for s in sweeps if not s[2]] or list(sweeps)  # the with-error runs; reference only if alone
@@ -100,12 +95,7 @@ def bifurcation(sweeps, *, current_speed: float | None = None, refining: bool = 
     _marker(fig, current_speed)
     _layout(fig, title="Bifurcation diagram (Poincaré points, by regime)" + (" (refining…)" if refining else ""),
             xaxis=OMEGA_TITLE, yaxis="x̄ at t = k·T<sub>mesh</sub>", legend_rows=2)
-    fig.update_layout(**_X_TITLE_ROOM)
-    yr = _range(np.concatenate(shown), include=(0.5,)) if shown else None
-    if yr:
-        fig.update_layout(yaxis=dict(range=yr))
-    mark_invalid(fig, items, yr)
-    return _legend_in_columns(fig)
+    return _finish_diagram(fig, items, shown)
 
 
 def _bifurcation_points(res, budget: int):
@@ -141,3 +131,16 @@ def notable_speeds(sweeps, max_items: int = 24) -> list[tuple[str, float]]:
 
     sweeps = list(sweeps)
     return [(n.what, n.speed) for n in find(sweeps, chaotic_flags(sweeps), max_items=max_items)]
+
+
+def _finish_diagram(fig, sweeps, ys: list):
+    """What both speed diagrams end with: room for the Ω title, a y-range from the data drawn (0.5 always in it),
+    the speeds that are not data marked on its edge, the legend in columns."""
+    from ..sweep_marks import mark_invalid
+
+    fig.update_layout(**_X_TITLE_ROOM)
+    yr = _range(np.concatenate(ys), include=(0.5,)) if ys else None
+    if yr:
+        fig.update_layout(yaxis=dict(range=yr))
+    mark_invalid(fig, sweeps, yr)
+    return _legend_in_columns(fig)
