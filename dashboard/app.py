@@ -81,6 +81,10 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
     from .export_gate import warm_up
 
     warm_up()
+    # The notable speeds of a sweep (figures/sweep.py) import the period analysis and with it numba (65 MB of
+    # LLVM, ~1 s): imported at start, so the first viewer's plots do not wait for it, and the server's memory
+    # after its first viewer is its memory after the hundredth.
+    import solver.analysis.notable  # noqa: F401
     library = CaseLibrary(extra_presets or {})
     library.load(preset)  # fail before binding anything
     if not port_is_free(host, port):

@@ -100,7 +100,9 @@ def warm_up() -> None:
     from . import figures as F
     from .export import figures_html
 
-    figures_html([("warm-up", F.empty("warm-up"))])
+    fig = F.empty("warm-up")
+    fig.add_trace(dict(type="scatter", x=[0.0], y=[0.0], mode="lines+markers")).line(0.0)  # their validators, once
+    figures_html([("warm-up", fig)])
     release_free_memory()
 
 

@@ -15,7 +15,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 import bench_memory as bm  # noqa: E402
 
 GROWTH_BOUND_MB = 50.0  # the issue's "flat within 50 MB"
-FIRST_CLIENT_BOUND_MB = 100.0  # what the server keeps once its first private sandbox has run (measured 68 MB)
 
 
 @pytest.mark.slow
@@ -29,12 +28,9 @@ def test_export_clicks_keep_memory_flat():
 
 @pytest.mark.slow
 def test_private_mode_churn_keeps_memory_flat():
-    """Flat under churn: from the end of the first round on (rounds 2-8 add clients that come and go, and distinct
-    speeds that fill the byte-bounded result caches, 48 MB at most). The first round's one-time cost (the first
-    sandbox: the design review's modules and tables, the geometry tabulation) is bounded on its own: measured
-    +68 MB on e930542, +23 MB over rounds 2-8 (the caches filling), where the whole run's bound of 50 MB failed."""
+    """Flat under churn, from the start of the run: 8 rounds of clients that come and go, and distinct speeds that
+    fill the byte-bounded result caches (48 MB at most). The server imports numba (65 MB of LLVM) at start
+    (dashboard/app.py): when the first viewer's notable speeds imported it, the first round cost +68 to +126 MB."""
     res = bm.run_churn(rounds=8, clients=3, moves=3)
-    assert res["growth_after_round_1_mb"] <= GROWTH_BOUND_MB, res
-    first_round_mb = res["samples_mb"][1][1] - res["samples_mb"][0][1]
-    assert first_round_mb <= FIRST_CLIENT_BOUND_MB, res
+    assert res["growth_mb"] <= GROWTH_BOUND_MB, res
     assert not res["server_log_errors"], res
