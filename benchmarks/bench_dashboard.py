@@ -26,7 +26,6 @@ import os
 import socket
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -34,9 +33,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync",
-        "--enable-unsafe-swiftshader"]
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from browser_pages import open_page  # noqa: E402  (Chromium's path, flags and a fresh profile)
 PLOT = ".js-plotly-plot .scatterlayer path.js-line"
 # Arms the timers for one click: t0 at pointerup; t1 when the time history's line changed; tall when every visible
 # plot (offsetParent set, not in a hidden tab) shows a changed trace or shape (the diagram's speed marker).
@@ -201,10 +199,7 @@ def main() -> int:
     res = {}
     try:
         with sync_playwright() as p:
-            ctx = p.chromium.launch_persistent_context(tempfile.mkdtemp(), executable_path="/usr/bin/chromium",
-                                                       headless=True, args=ARGS,
-                                                       viewport={"width": 1600, "height": 900})
-            page = ctx.pages[0]
+            ctx, page = open_page(p, None, width=1600, height=900)
             frames: list[int] = []
             page.on("websocket", lambda ws: ws.on("framereceived", lambda d: frames.append(len(d))))
             t0 = time.monotonic()

@@ -25,9 +25,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync",
-        "--enable-unsafe-swiftshader"]
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from browser_pages import open_page  # noqa: E402  (Chromium's path, flags and a fresh profile)
 PLOT = ".js-plotly-plot .scatterlayer path.js-line"
 
 
@@ -61,9 +60,7 @@ def start(p, root: Path, *, watch_status: bool = False) -> dict:
         while "spurdyn dashboard on" not in (proc.stdout.readline() or "spurdyn dashboard on"):
             pass
         out["address_s"] = time.monotonic() - t0
-        ctx = p.chromium.launch_persistent_context(tempfile.mkdtemp(), executable_path="/usr/bin/chromium",
-                                                   headless=True, args=ARGS, viewport={"width": 1600, "height": 900})
-        page = ctx.pages[0]
+        ctx, page = open_page(p, None, width=1600, height=900)
         page.goto(f"http://127.0.0.1:{port}/")
         seen = []
         if watch_status:  # what the page says while the solver gets ready, once a second

@@ -19,7 +19,6 @@ import os
 import socket
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -27,9 +26,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync",
-        "--enable-unsafe-swiftshader"]
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from browser_pages import open_page  # noqa: E402  (Chromium's path, flags and a fresh profile)
 STIFF = "() => [...document.querySelectorAll('.js-plotly-plot')].find(p => (p.querySelector('.gtitle') || {})" \
         ".textContent?.startsWith('mesh stiffness'))"
 ARM = """() => { window.__t0 = performance.now(); window.__ts = null; window.__tall = null;
@@ -111,11 +109,7 @@ def main() -> None:
             if "spurdyn dashboard on" in line:
                 break
         with sync_playwright() as p:
-            ctx = p.chromium.launch_persistent_context(tempfile.mkdtemp(prefix="spurdyn-bench-"),
-                                                       executable_path="/usr/bin/chromium", headless=True,
-                                                       args=ARGS, viewport={"width": 1600, "height": 1000})
-            page = ctx.pages[0]
-            page.set_default_timeout(120_000)
+            ctx, page = open_page(p, None, width=1600, height=1000, timeout_ms=120_000, prefix="spurdyn-bench-")
             frames: list = []
             page.on("websocket", lambda ws: ws.on("framereceived", lambda d: frames.append(
                 (time.monotonic(), has_mesh(d)))))

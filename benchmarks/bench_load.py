@@ -38,10 +38,7 @@ sys.path.insert(0, str(ROOT))
 
 import viser_client as vc  # noqa: E402
 
-CHROMIUM = "/usr/bin/chromium"
-BROWSER_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                "--enable-unsafe-swiftshader"]
+from browser_pages import BROWSER_ARGS, CHROMIUM, PLOT_PATH, open_page  # noqa: E402,F401
 SPEED_LABEL, KEY_LABEL, UNLOCK_LABEL = "Speed Ω", "Presenter key", "Unlock"
 ERROR_PATTERN = re.compile(r"Traceback|Exception|Error:|ERROR", re.I)
 
@@ -215,14 +212,7 @@ class Browsers:
             with sync_playwright() as p:
                 ctxs = []
                 for _ in range(self.n):
-                    ctx = p.chromium.launch_persistent_context(tempfile.mkdtemp(prefix="spurdyn-load-"),
-                                                               executable_path=CHROMIUM, headless=True,
-                                                               args=BROWSER_ARGS,
-                                                               viewport={"width": 1280, "height": 800})
-                    page = ctx.pages[0]
-                    page.set_default_timeout(90_000)
-                    page.goto(self.url)
-                    ctxs.append((ctx, page))
+                    ctxs.append(open_page(p, self.url, prefix="spurdyn-load-"))
                 for _, page in ctxs:
                     page.wait_for_function("() => (document.querySelector('.js-plotly-plot .scatterlayer "
                                            "path.js-line')?.getAttribute('d') || '').length > 100")

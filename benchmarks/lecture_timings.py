@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import os
 import random
-import tempfile
 import time
 
 import numpy as np
@@ -63,15 +62,11 @@ def run(*, viewers: int = 10, clicks: int = 8, torques: int = 4, animation: bool
         bench_load.wait_first_plot(loop, raws)
         bench_load.unlock(loop, presenter, KEY)
         with sync_playwright() as p:
-            ctx = p.chromium.launch_persistent_context(tempfile.mkdtemp(prefix="spurdyn-lecture-"),
-                                                       executable_path=bench_load.CHROMIUM, headless=True,
-                                                       args=bench_load.BROWSER_ARGS,
-                                                       viewport={"width": 1600, "height": 900})
-            page = ctx.pages[0]
-            page.set_default_timeout(120_000)
             cams: list = []  # (time.time(), position) of each camera message the browser sends
-            page.on("websocket", lambda ws: ws.on("framesent", lambda data: camera_sent(cams, data)))
-            page.goto(server.url)
+            ctx, page = bench_load.open_page(p, server.url, width=1600, height=900, timeout_ms=120_000,
+                                             prefix="spurdyn-lecture-", before_goto=lambda page: page.on(
+                                                 "websocket", lambda ws: ws.on("framesent",
+                                                                               lambda data: camera_sent(cams, data))))
             page.wait_for_function("() => document.body.textContent.includes('sweep done')", timeout=300_000)
             time.sleep(2.0)
             rng = random.Random(3)

@@ -7,7 +7,6 @@
 """
 import signal
 import sys
-import tempfile
 from pathlib import Path
 
 import pytest
@@ -16,6 +15,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import bench_load  # noqa: E402
+from browser_pages import input_of, open_page as open_browser_page  # noqa: E402
 
 pytestmark = [pytest.mark.browser]
 if not Path(bench_load.CHROMIUM).exists():
@@ -31,14 +31,8 @@ def pw():
         ctxs = []
 
         def open_page(url):
-            ctx = p.chromium.launch_persistent_context(tempfile.mkdtemp(prefix="spurdyn-cls-"),
-                                                       executable_path=bench_load.CHROMIUM, headless=True,
-                                                       args=bench_load.BROWSER_ARGS,
-                                                       viewport={"width": 1400, "height": 900})
+            ctx, page = open_browser_page(p, url, width=1400, height=900, prefix="spurdyn-cls-")
             ctxs.append(ctx)
-            page = ctx.pages[0]
-            page.set_default_timeout(90_000)
-            page.goto(url)
             page.locator("label", has_text="Torque (N m)").wait_for()
             return page
         yield open_page
@@ -46,20 +40,15 @@ def pw():
             ctx.close()
 
 
-def _input_of(page, label):
-    uuid = page.locator("label", has_text=label).first.get_attribute("for")
-    return page.locator(f'[id="{uuid}"]')
-
-
 def _torque_box(page):
-    slider = _input_of(page, "Torque (N m)")
+    slider = input_of(page, "Torque (N m)")
     return slider.locator("xpath=..").locator("input.mantine-NumberInput-input")
 
 
 def _torque_disabled(page) -> bool:
     """The slider's thumb reports aria-disabled. (viser 1.1.1 leaves a disabled slider's number box editable:
     what a viewer types there is refused by the server-side guard and the box snaps back.)"""
-    return _input_of(page, "Torque (N m)").locator('[role="slider"]').get_attribute("aria-disabled") == "true"
+    return input_of(page, "Torque (N m)").locator('[role="slider"]').get_attribute("aria-disabled") == "true"
 
 
 @pytest.mark.timeout(300)
@@ -72,7 +61,7 @@ def test_viewer_disabled_presenter_unlocks(pw):
         vb = _torque_box(viewer)  # a viewer types into the (still editable) number box: refused, snapped back
         vb.fill("123")
         vb.press("Enter")
-        viewer.wait_for_function(f"""() => {{ const r = document.getElementById({_input_of(viewer, "Torque (N m)")
+        viewer.wait_for_function(f"""() => {{ const r = document.getElementById({input_of(viewer, "Torque (N m)")
                                   .get_attribute("id")!r}); return r.parentElement
                                   .querySelector('input.mantine-NumberInput-input').value !== '123'; }}""",
                                  timeout=30_000)
@@ -93,7 +82,7 @@ def test_viewer_disabled_presenter_unlocks(pw):
         assert box.evaluate("el => getComputedStyle(el).webkitTextSecurity") == "disc"
         presenter.get_by_role("button", name="Unlock").click()
         presenter.get_by_text("You have control").wait_for()
-        presenter.wait_for_function(f"""() => document.getElementById({_input_of(presenter, "Torque (N m)")
+        presenter.wait_for_function(f"""() => document.getElementById({input_of(presenter, "Torque (N m)")
                                      .get_attribute("id")!r}).querySelector('[role="slider"]')
                                      .getAttribute('aria-disabled') !== 'true'""")
         presenter.locator("label", has_text="Presenter key").first.wait_for(state="hidden")

@@ -7,7 +7,7 @@ import pytest
 from dashboard.classroom.access import PresenterLock, generate_key
 from dashboard.classroom.client_limit import ClientLimiter
 from dashboard.classroom.fair_queue import FairScheduler
-from dashboard.worker import Event
+from fake_executors import FakeExecutor
 
 
 # --- presenter lock ---
@@ -136,38 +136,6 @@ def test_client_limiter():
 
 
 # --- fair scheduler (fake executors: threads that sleep for the requested duration) ---
-class FakeExecutor:
-    """One job at a time, newest wins, like SolverWorker; emits result/cancelled events from its own thread."""
-
-    def __init__(self, on_event):
-        self.on_event = on_event
-        self._gen = 0
-        self._lock = threading.Lock()
-        self.jobs = 0
-
-    def submit(self, fn, request, key=None):
-        with self._lock:
-            self._gen += 1
-            gen = self._gen
-        self.jobs += 1
-        threading.Thread(target=self._run, args=(gen, request), daemon=True).start()
-        return gen
-
-    def cancel(self):
-        with self._lock:
-            self._gen += 1
-            return self._gen
-
-    def _run(self, gen, request):
-        t_end = time.monotonic() + request["seconds"]
-        while time.monotonic() < t_end:
-            if request.get("cancellable") and self._gen != gen:
-                self.on_event(Event("cancelled", gen=gen))
-                return
-            time.sleep(0.002)
-        self.on_event(Event("result", gen=gen, result=request["tag"]))
-
-
 def _run_clients(n_clients, jobs_each, seconds, n_workers):
     sched = FairScheduler(n_workers, FakeExecutor)
     got = {c: [] for c in range(n_clients)}

@@ -8,7 +8,6 @@ import signal
 import socket
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -20,11 +19,7 @@ import pytest
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(300)]
 
 ROOT = Path(__file__).resolve().parents[1]
-CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-        "--disable-background-networking", "--disable-component-update", "--disable-sync",
-        "--enable-unsafe-swiftshader"]
-PLOT_PATH = ".js-plotly-plot .scatterlayer path.js-line"
+from browser_pages import CHROMIUM, PLOT_PATH, open_page as open_browser_page  # noqa: E402
 
 if not Path(CHROMIUM).exists():
     pytest.skip("needs /usr/bin/chromium", allow_module_level=True)
@@ -71,15 +66,11 @@ def browser():
         contexts = []
 
         def open_page(url, width=1600, height=900, frames=None):
-            ctx = p.chromium.launch_persistent_context(tempfile.mkdtemp(prefix="spurdyn-chrome-"),
-                                                       executable_path=CHROMIUM, headless=True, args=ARGS,
-                                                       viewport={"width": width, "height": height})
-            contexts.append(ctx)
-            page = ctx.pages[0]
-            page.set_default_timeout(120_000)
-            if frames is not None:  # sizes of the websocket messages the page receives
+            def listen(page):  # sizes of the websocket messages the page receives
                 page.on("websocket", lambda ws: ws.on("framereceived", lambda data: frames.append(len(data))))
-            page.goto(url)
+            ctx, page = open_browser_page(p, url, width=width, height=height, timeout_ms=120_000,
+                                          prefix="spurdyn-chrome-", before_goto=listen if frames is not None else None)
+            contexts.append(ctx)
             page.locator("label", has_text="Torque (N m)").wait_for()
             wait_plot(page)
             return page

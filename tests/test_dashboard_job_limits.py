@@ -17,6 +17,7 @@ from dashboard.classroom.fair_queue import FairScheduler
 from dashboard.jobs import PointRequest, SweepRequest, is_heavy
 from dashboard.result_cache import ResultCache, result_nbytes
 from dashboard.worker import Event, SolverWorker
+from fake_executors import BusyExecutor
 from solver.model import Model
 
 PROBES = "tests.test_dashboard_worker"  # echo_after, run in the spawned child by name
@@ -114,41 +115,6 @@ def test_a_job_dropped_unstarted_is_answered():
 
 
 # --- the fair queue with cost lanes (fake executors) ---
-class BusyExecutor:
-    """Like SolverWorker: a cancel does not stop a running (point) job; ``busy`` until it is answered."""
-
-    def __init__(self, on_event):
-        self.on_event = on_event
-        self._gen = 0
-        self._lock = threading.Lock()
-        self.running = 0
-        self.ran: list = []
-
-    @property
-    def busy(self) -> bool:
-        return self.running > 0
-
-    def submit(self, fn, request, key=None):
-        with self._lock:
-            self._gen += 1
-            gen = self._gen
-            self.running += 1
-        self.ran.append(request["tag"])
-        threading.Thread(target=self._run, args=(gen, request), daemon=True).start()
-        return gen
-
-    def cancel(self):
-        with self._lock:
-            self._gen += 1
-            return self._gen
-
-    def _run(self, gen, request):
-        request["release"].wait(30) if "release" in request else time.sleep(request["seconds"])
-        with self._lock:
-            self.running -= 1
-        self.on_event(Event("result", gen=gen, result=request["tag"]))
-
-
 def test_no_job_is_sent_to_a_process_still_on_a_cancelled_job():
     sched = FairScheduler(1, BusyExecutor)
     ex = sched.executors[0]

@@ -10,6 +10,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import bench_load  # noqa: E402
+from browser_pages import input_of, open_page as open_browser_page  # noqa: E402
 from lecture_timings import TAB_ARM_JS as TAB_WATCH_JS, camera_sent  # noqa: E402
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]  # slow: the default suite stays < 10 min on 2 cores
@@ -36,16 +37,11 @@ def pw():
         ctxs = []
 
         def open_page(url, width=1280, height=720, cameras=None, **kw):
-            ctx = p.chromium.launch_persistent_context(tempfile.mkdtemp(prefix="spurdyn-lec-"),
-                                                       executable_path=bench_load.CHROMIUM, headless=True,
-                                                       args=bench_load.BROWSER_ARGS,
-                                                       viewport={"width": width, "height": height}, **kw)
-            ctxs.append(ctx)
-            page = ctx.pages[0]
-            page.set_default_timeout(120_000)
-            if cameras is not None:  # (time.time(), position) of each camera message the page sends
+            def listen(page):  # (time.time(), position) of each camera message the page sends
                 page.on("websocket", lambda ws: ws.on("framesent", lambda data: camera_sent(cameras, data)))
-            page.goto(url)
+            ctx, page = open_browser_page(p, url, width=width, height=height, timeout_ms=120_000, prefix="spurdyn-lec-",
+                                          before_goto=listen if cameras is not None else None, **kw)
+            ctxs.append(ctx)
             page.wait_for_function("() => document.body.textContent.includes('sweep done')", timeout=240_000)
             page.wait_for_function(f"() => (document.querySelector('{PLOT_PATH}')?.getAttribute('d') || '')"
                                    ".length > 100")
@@ -53,12 +49,6 @@ def pw():
         yield open_page
         for ctx in ctxs:
             ctx.close()
-
-
-def _field(page, label):
-    """The input row's element of a viser widget by its label."""
-    uuid = page.locator("label", has_text=label).first.get_attribute("for")
-    return page.locator(f'[id="{uuid}"]')
 
 
 def _tick_sizes(page):
@@ -84,7 +74,7 @@ def test_presentation_mode_at_1280x720(pw):
             assert min(sizes) >= 16, (title, sizes)
         # the speed picker under the amplitude–frequency diagram, on screen without scrolling
         for label in ("Speed from diagram Ω", "Notable speeds"):
-            assert _field(page, label).evaluate(SEEN_JS), label
+            assert input_of(page, label).evaluate(SEEN_JS), label
         go = page.get_by_role("button", name="Go to this speed").first
         assert go.evaluate(SEEN_JS)
         # two plots and the gears on screen: the time history and the diagram whole, the 3D view between
@@ -120,7 +110,7 @@ def test_presentation_mode_at_1280x720(pw):
             page.keyboard.press("Escape")
             modal.wait_for(state="detached")
         # the toggle brings the screen style back (and the check above can fail)
-        _field(page, "Presentation mode").click()
+        input_of(page, "Presentation mode").click()
         page.wait_for_function("() => parseFloat(getComputedStyle(document.querySelector("
                                "'.js-plotly-plot .xtick text')).fontSize) < 16", timeout=30_000)
     finally:
@@ -151,7 +141,7 @@ def test_viewers_follow_the_presenters_tab_camera_and_expanded_plot(pw):
         assert not viewer.locator("label", has_text="Presenter key").first.is_visible()
         _unlock(presenter)
         assert not presenter.locator("label", has_text="Follow the presenter").first.is_visible()
-        _field(loner, "Follow the presenter").click()  # the viewer's own toggle: the firewall lets it through
+        input_of(loner, "Follow the presenter").click()  # the viewer's own toggle: the firewall lets it through
         loner.wait_for_timeout(1000)
         for page in (viewer, loner):
             page.evaluate(TAB_WATCH_JS, "Phase portrait")
