@@ -24,6 +24,7 @@ import json
 import re
 import threading
 import time
+import weakref
 from dataclasses import dataclass, field
 
 import msgspec.msgpack
@@ -102,12 +103,15 @@ class RawClient:
         self.replay_done = asyncio.Event()
         self._ws = None
         self._task: asyncio.Task | None = None
+        self.loop: asyncio.AbstractEventLoop | None = None  # the event loop it was connected on
 
     async def connect(self, timeout_s: float = 30.0) -> "RawClient":
         extra = {"local_addr": (self.source_ip, 0)} if self.source_ip else {}
         self._ws = await websockets.connect(self.url, subprotocols=[SUBPROTOCOL], max_size=None,
                                             open_timeout=timeout_s, compression=None, **extra)
-        self._task = asyncio.get_running_loop().create_task(self._reader())
+        self.loop = asyncio.get_running_loop()
+        self._task = self.loop.create_task(self._reader())
+        _OPEN.add(self)
         if self.camera:
             await self.send(camera_message())
         return self
@@ -132,6 +136,15 @@ class RawClient:
                 await asyncio.wait_for(self._task, 5)
             except (asyncio.TimeoutError, Exception):
                 self._task.cancel()
+
+    async def close_socket(self, timeout_s: float = 2.0) -> None:
+        """The closing handshake if the server answers within ``timeout_s``, else the TCP connection dropped."""
+        if self._ws is None:
+            return
+        try:
+            await asyncio.wait_for(self._ws.close(), timeout_s)
+        except Exception:
+            self.abort()
 
     def abort(self) -> None:
         """Drop the TCP connection without a closing handshake (a browser tab killed, a cable pulled)."""
@@ -216,6 +229,9 @@ class RawClient:
         return json.dumps([[c.label, c.props, c.value] for c in self.components.values()], default=str)
 
 
+_OPEN: "weakref.WeakSet[RawClient]" = weakref.WeakSet()  # every connected client, for Loop.close
+
+
 class Loop:
     """An asyncio loop in a daemon thread; ``run(coro, timeout)`` runs a coroutine on it from sync code."""
 
@@ -243,6 +259,10 @@ class Loop:
     def close(self) -> None:
         """Close every connection and task on the loop, then stop it (no 'Event loop is closed' noise)."""
         async def _shutdown():
+            # Close the sockets first: a cancelled reader leaves its TCP connection open, and viser's stop() then
+            # waits out its 1 s + 5 s joins for a handshake that never comes (6 s per in-process server).
+            here = asyncio.get_running_loop()
+            await asyncio.gather(*(c.close_socket() for c in list(_OPEN) if c.loop is here), return_exceptions=True)
             me = asyncio.current_task()
             tasks = [t for t in asyncio.all_tasks() if t is not me]
             for t in tasks:
