@@ -92,6 +92,7 @@ def _check(res):
     assert not res["log_errors"]
 
 
+@pytest.mark.slow  # 53 s of the default suite's 10 min (fresh clone, load 1-3); CI runs it with the slow checks
 @pytest.mark.timeout(400)
 def test_private_mode_fair_share_small():
     COMPUTE.clear()
