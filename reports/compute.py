@@ -381,6 +381,39 @@ def montecarlo_section(s: Settings, progress) -> dict:
             "paper": {"rms_mean_m": 0.018e-3, "mean_of_maxima": 1.45, "max_of_maxima": 1.71}}
 
 
+def spectrum_section(s: Settings, progress, reduction_mc: dict | None = None) -> dict:
+    """The paper's reduction (the error's mesh harmonics only, N_e = 1) against the whole hunting-cycle spectrum
+    (the mesh harmonics and their shaft-order sidebands, N_e = lcm(Z1, Z2)), Table 1 at 470 N m: the same
+    generated errors both ways (the preset's seed), the max x̄ over Ω of both sweep directions, and the Monte Carlo
+    statistics of the maxima with each excitation on the montecarlo section's seeds and speeds (its result is the
+    reduction's, ``reduction_mc``; computed here when it is missing)."""
+    from solver.manufacturing.generate import generate_errors
+    from solver.manufacturing.montecarlo import monte_carlo
+
+    case = _case(CNH)
+    base = case.to_model().without_errors()
+    es = generate_errors(case.pair, case.tolerance, int(case.seed or 0))
+    speeds = _grid(s, s.mc_points)
+    out = {"seed": int(case.seed or 0), "hunting_cycles": int(es.hunting_cycles),
+           "mesh_energy_share": float(es.spectrum.mesh_fraction()), "speeds": speeds.tolist(),
+           "paper": {"mean_of_maxima": 1.45, "max_of_maxima": 1.71}}
+    for label, full in (("mesh_harmonics", False), ("full_spectrum", True)):
+        error, n_e = es.model_error(full_spectrum=full)
+        model = base.replace(error=error, error_period_mesh_cycles=n_e)
+        row = {"harmonics": len(error), "error_period_mesh_cycles": int(n_e),
+               "sweeps": {d: _sweep_dict(sw) for d, sw in _sweep_pair(model, speeds).items()}}
+        progress()
+        if full or not reduction_mc or "skipped" in reduction_mc:
+            mc = monte_carlo(base, lambda seed: generate_errors(case.pair, case.tolerance, seed),
+                             realizations=s.mc_realizations, seed=int(case.seed or 0), speeds=speeds,
+                             workers=s.workers, full_spectrum=full, progress=lambda d, t: progress())
+            row.update(maxima=mc.maxima.tolist(), mean_of_maxima=mc.mean_of_maxima, max_of_maxima=mc.max_of_maxima)
+        else:
+            row.update({k: reduction_mc[k] for k in ("maxima", "mean_of_maxima", "max_of_maxima")})
+        out[label] = row
+    return out
+
+
 def kb_section(s: Settings, progress) -> dict:
     case = _case(KB)
     model = case.to_model()

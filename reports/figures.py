@@ -200,6 +200,24 @@ def montecarlo_figure(mc: dict) -> go.Figure:
     return fig.update_layout(**LAYOUT, title=f"{mc['realizations']} error realisations, Table 1 at 470 N m")
 
 
+def spectrum_figure(sp: dict) -> go.Figure:
+    fig = go.Figure()
+    styles = {"mesh_harmonics": ("mesh harmonics only (N_e = 1)", dict(width=1.5, color="#2c7bb6")),
+              "full_spectrum": (f"full spectrum (N_e = {sp['full_spectrum']['error_period_mesh_cycles']})",
+                                dict(width=1.5, color="#d7191c"))}
+    runs = []
+    for key, (name, line) in styles.items():
+        for d, dash in (("forward", "solid"), ("backward", "dot")):
+            r = sp[key]["sweeps"][d]
+            fig.add_trace(go.Scatter(x=r["speed"], y=r["max"], line=dict(line, dash=dash), name=f"{name}, {d}"))
+            runs.append((f"{name}, {d}", r))
+    mark_invalid(fig, runs)
+    fig.update_xaxes(title_text="ω_m/ω_n")
+    fig.update_yaxes(title_text="max x/(2b)")
+    return fig.update_layout(**LAYOUT, title=f"Table 1 at 470 N m, generated errors (seed {sp['seed']}): "
+                                             "mesh harmonics vs the whole spectrum")
+
+
 def kb_figure(kb: dict) -> go.Figure:
     fig = go.Figure()
     for d, dash in (("forward", "solid"), ("backward", "dot")):

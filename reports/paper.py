@@ -23,7 +23,8 @@ FIG8_WEIGHT = 8  # a Fig. 8 job (sweep + Lyapunov and 0-1 per speed) costs ~8 ti
 
 
 def _ticks(s: compute.Settings) -> int:
-    return 1 + 1 + 3 + (8 + max(0, s.chaos_realizations - 1)) * FIG8_WEIGHT + 1 + 1 + 2 * s.mc_realizations + 1
+    return (1 + 1 + 3 + (8 + max(0, s.chaos_realizations - 1)) * FIG8_WEIGHT + 1 + 1 + 2 * s.mc_realizations + 1
+            + 2 + 2 * s.mc_realizations)  # the spectrum section: two sweep pairs, the full spectrum's Monte Carlo
 
 
 def run_all(settings: compute.Settings, progress=None) -> dict:
@@ -42,6 +43,8 @@ def run_all(settings: compute.Settings, progress=None) -> dict:
         if "skipped" not in res["fig7"] else {"skipped": "Fig. 7 was not computed"}
     tick("continuation")
     res["montecarlo"] = compute.timed(compute.montecarlo_section, settings, lambda: tick("Monte Carlo"))
+    res["spectrum"] = compute.timed(compute.spectrum_section, settings, lambda: tick("full spectrum"),
+                                    res["montecarlo"])
     res["kb"] = compute.timed(compute.kb_section, settings, lambda: tick("Table 2"))
     return res
 
@@ -93,6 +96,9 @@ def sections(res: dict) -> list[dict]:
              figs=[lambda: F.continuation_figure(res["continuation"])]),
         dict(id="montecarlo", title="Ten error realisations (Section 5.1)", statement=verdicts.STATEMENTS["montecarlo"],
              verdict=_verdict(verdicts.montecarlo, res["montecarlo"]), figs=[lambda: F.montecarlo_figure(res["montecarlo"])]),
+        dict(id="spectrum", title="The paper's reduction vs the whole error spectrum (Sections 3 and 5.1)",
+             statement=verdicts.STATEMENTS["spectrum"], verdict=_verdict(verdicts.spectrum, res["spectrum"]),
+             figs=[lambda: F.spectrum_figure(res["spectrum"])]),
         dict(id="kb", title="Kahraman-Blankenship pair (Table 2, Fig. 6)", statement=verdicts.STATEMENTS["kb"],
              verdict=_verdict(verdicts.kb, res["kb"], res["stiffness"]), figs=[lambda: F.kb_figure(res["kb"])]),
     ]

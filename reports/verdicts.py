@@ -33,6 +33,9 @@ STATEMENTS = {
             "filled by the phase trajectory.” (Section 5.2)",
     "montecarlo": "“Ten simulations are performed, the average of the composite profile error rms is 0.018 mm […] the "
                   "average of maxima is 1.45 × 2b and the maximum of maxima is 1.71 × 2b.” (Section 5.1)",
+    "spectrum": "“The effect of the profile error is an excitation having the most of energy localized at ω_m and "
+                "its multiples; therefore, only such harmonics are considered.” (Section 3; Section 5.1 keeps four "
+                "harmonics. spurdyn runs the same errors with the whole hunting-cycle spectrum beside it.)",
     "continuation": "“Several experiments on gear systems showed that different nonlinear phenomena appear due to the "
                     "transmission error [6]: multiple coexisting stable motions, sub- and super-harmonic resonances, "
                     "fold bifurcations, long period sub-harmonic and chaotic motions.” (Introduction; the paper shows "
@@ -228,6 +231,33 @@ def montecarlo(mc: dict) -> str:
             f"vs {p['max_of_maxima']} ({_pct(mc['max_of_maxima'], p['max_of_maxima'])}); spread of the maxima "
             f"{np.min(mc['maxima']):.2f}…{np.max(mc['maxima']):.2f} × 2b: "
             f"{'the realisations differ, as the paper stresses' if np.ptp(mc['maxima']) > 0.05 else 'the realisations barely differ'}.")
+
+
+def _peak(sweeps: dict) -> tuple[float, float]:
+    """(largest max x̄ of both directions, its speed) over the data speeds (flagged ones are null: not counted)."""
+    s = np.array(sweeps["forward"]["speed"], float)
+    mx = np.fmax(np.array(sweeps["forward"]["max"], float), np.array(sweeps["backward"]["max"], float))
+    if not np.isfinite(mx).any():
+        return math.nan, math.nan
+    i = int(np.nanargmax(mx))
+    return float(mx[i]), float(s[i])
+
+
+def spectrum(sp: dict) -> str:
+    mh, fs, p = sp["mesh_harmonics"], sp["full_spectrum"], sp["paper"]
+    (a, sa), (b, sb) = _peak(mh["sweeps"]), _peak(fs["sweeps"])
+    n = len(mh["maxima"])
+    return (f"The mesh harmonics keep {100 * sp['mesh_energy_share']:.0f} % of the AC energy of the generated error "
+            f"(seed {sp['seed']}). Largest max x̄ over Ω (both directions): {a:.3f} × 2b at Ω = {sa:.3f} with the mesh "
+            f"harmonics only ({mh['harmonics']} harmonics, N_e = 1) vs {b:.3f} × 2b at Ω = {sb:.3f} with the whole "
+            f"hunting-cycle spectrum ({fs['harmonics']} lines, N_e = {fs['error_period_mesh_cycles']}): "
+            f"{_pct(b, a)}. Monte Carlo of {n} realisations: mean of maxima {mh['mean_of_maxima']:.2f} × 2b with the "
+            f"reduction vs {fs['mean_of_maxima']:.2f} with the full spectrum (paper {p['mean_of_maxima']}, its "
+            f"reduction), maximum of maxima {mh['max_of_maxima']:.2f} vs {fs['max_of_maxima']:.2f} (paper "
+            f"{p['max_of_maxima']}). "
+            f"{'The sidebands raise the response: the reduction underestimates it.' if b > a * 1.01 else 'The sidebands do not raise the largest response here.'}"
+            + not_data([(f"{k.replace('_', ' ')}, {d}", sp[k]["sweeps"][d]) for k in ("mesh_harmonics", "full_spectrum")
+                        for d in ("forward", "backward")]))
 
 
 def kb(kbr: dict, st: dict) -> str:

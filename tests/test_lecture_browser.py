@@ -174,9 +174,9 @@ def test_viewers_follow_the_presenters_tab_camera_and_expanded_plot(pw):
         plot = presenter.locator(".js-plotly-plot").filter(has=presenter.locator(".gtitle", has_text="Amplitude"))
         plot.first.hover()
         plot.first.locator("xpath=..").locator("button").first.click()
-        viewer.locator(".mantine-Modal-content .js-plotly-plot").wait_for(timeout=5_000)
+        viewer.locator(".mantine-Modal-content .js-plotly-plot").wait_for(timeout=FOLLOW_BOUND_MS)
         presenter.keyboard.press("Escape")
-        viewer.locator(".mantine-Modal-content .js-plotly-plot").wait_for(state="detached", timeout=5_000)
+        viewer.locator(".mantine-Modal-content .js-plotly-plot").wait_for(state="detached", timeout=FOLLOW_BOUND_MS)
         # the viewer who turned following off kept its own tab and camera
         loner.wait_for_timeout(1500)
         assert loner.evaluate("() => window.__tabAt") is None
