@@ -45,10 +45,12 @@ class MapJob:
     options: object = None
 
 
-def _steady_force_peak(model, speed: float, state, period: int, options) -> float:
+def _steady_force_peak(model, speed: float, state, period: int, options, kappa_grid: dict | None = None) -> float:
     """K_v = max F_mesh/F_static over one steady period from `state` (z, z') at phase 0: dynamic_factor's force
-    (κ g(z) + 2ζ z' in contact, its default) and parabola refinement, on the coarse grid. κ repeats every mesh
-    period, so it is evaluated on one period of the grid only."""
+    (κ g(z) + 2ζ z' in contact, its default) and parabola refinement, on the coarse grid.
+
+    κ repeats every mesh period and, on a grid of n steps a period, its argument iΩτ = 2π i s/n does not depend on
+    the speed: ``kappa_grid`` (n -> (κ_drive, κ_coast) on one period) keeps it across the speeds of a sweep."""
     from ..integrator import tables
     from ..steady import record
     from .dynamic_factor import _g, _peak
@@ -60,11 +62,15 @@ def _steady_force_peak(model, speed: float, state, period: int, options) -> floa
     px, pv, stats, dur = np.empty(nper + 1), np.empty(nper + 1), np.zeros(3), np.zeros(3)
     record(float(state[0]), float(state[1]), nper, A, B, E, par, ipar, ka, kp, ea, ep, lz, True, hz, hv, hc, px, pv,
            stats, dur, False, np.zeros(4))
-    tau = np.arange(n) * float(par[3])
-    kd, kb = np.tile(model.kappa(tau, speed), nper), np.tile(model.kappa(tau, speed, backside=True), nper)
-    contact = np.abs(hz) > 0.5
-    force = np.where(hz < -0.5, kb, kd) * _g(hz) + np.where(contact, 2.0 * model.damping_ratio * hv, 0.0)
-    return _peak(force) / model.load
+    cache = {} if kappa_grid is None else kappa_grid
+    if n not in cache:
+        theta = 2.0 * math.pi * np.arange(n) / n  # Ωτ on the grid
+        cache[n] = (model.kappa(theta, 1.0), model.kappa(theta, 1.0, backside=True))
+    kd, kb = cache[n]
+    z, zd = hz.reshape(nper, n), hv.reshape(nper, n)
+    contact = np.abs(z) > 0.5
+    force = np.where(z < -0.5, kb, kd) * _g(z) + np.where(contact, 2.0 * model.damping_ratio * zd, 0.0)
+    return _peak(force.ravel()) / model.load
 
 
 def run_map_job(job: MapJob) -> dict:
@@ -77,6 +83,7 @@ def run_map_job(job: MapJob) -> dict:
     shape = (len(job.directions), speeds.size)
     out = {k: np.full(shape, np.nan) for k in ("max", "min", "k_v")}
     out.update(period=np.zeros(shape, np.int64), regime=np.zeros(shape, np.int64), status=np.empty(shape, "<U16"))
+    kappa_grid: dict = {}  # κ on one period of each step count, shared by the speeds (_steady_force_peak)
     for d, direction in enumerate(job.directions):
         res = sweep(model, speeds, direction, options=job.options)
         order = np.argsort(res.speed, kind="stable")
@@ -90,7 +97,7 @@ def run_map_job(job: MapJob) -> dict:
             contact = _CONTACT.get(classify_fractions(res.contact_fraction[i]), 0)
             out["regime"][d, j] = REGIMES.index("chaotic") if st == "not_periodic" else contact
             out["k_v"][d, j] = _steady_force_peak(model, float(res.speed[i]), res.final_state[i],
-                                                  int(res.period[i]), job.options)
+                                                  int(res.period[i]), job.options, kappa_grid)
     scale = model.scale
     out["backlash_m"] = scale.backlash_m
     out["pinion_rpm"] = np.array([scale.pinion_rpm(float(s)) for s in speeds])
