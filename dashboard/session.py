@@ -39,6 +39,8 @@ from .session_gear import GearEditing, drawn_geometry
 from .session_refusals import PICKER_FIELD, Refusals
 from .session_results import ResultViews
 from .session_section import SectionJobs
+from .panels.map_panel import MapPanel
+from .session_map import OperatingMapView
 from .session_review import DesignReview
 from .settings import CUSTOM, case_from_settings, iso_tolerance_um, matching_grade, new_seed, settings_from_case
 from .state import Inbox, SessionState
@@ -73,7 +75,7 @@ class Session:
 
     def __init__(self, *, gui, scene, atomic, library: CaseLibrary, preset: str, speed: float, lanes_factory,
                  animation: bool = True, view: dict | None = None, flush=None, gears=None, present: bool = False,
-                 mc_lane_factory=None):
+                 mc_lane_factory=None, map_lane_factory=None):
         self.library = library
         self.may_control = None  # set by the shared room when a presenter key guards the controls
         self.on_settings = None  # set when a state file keeps the settings
@@ -130,6 +132,11 @@ class Session:
                                    gear_label=lambda: self.gear_edit.label, results=self.results,
                                    mc_lane_factory=mc_lane_factory, post=self.inbox.post, allowed=self._allowed,
                                    status_error=self.status_error)
+        self.map_panel = MapPanel(gui, plots=self.plots, torque_Nm=base.torque_Nm, on_action=lambda kind, client: (
+            self._allowed(client) and self.inbox.post(self.operating_map.action, kind)))
+        self.operating_map = OperatingMapView(state=self.state, panel=self.map_panel, plots=self.plots,
+                                              lane_factory=map_lane_factory, post=self.inbox.post,
+                                              goto_cell=self._goto_cell)
         self._pair_to_draw = None  # an edited pair's meshes, sent once its first result is drawn
         self.results.after_point, self.results.after_sweeps = self._after_point, self.review.key_numbers
         self.gears.start()
@@ -313,6 +320,13 @@ class Session:
         self.state.marker_dirty = True
         self._request_point()
 
+    def _goto_cell(self, torque_Nm: float, speed: float) -> None:
+        """A cell of the operating map: its torque and speed on the sliders, then solved as any change."""
+        self.controls.widgets["torque_Nm"].value = torque_Nm
+        self.controls.set_speed(speed)
+        self.state.marker_dirty = True
+        self._apply_change("case")
+
     def _apply_settings(self, settings) -> None:
         if settings.preset != self.state.settings.preset:
             self._load_preset(settings.preset, speed=settings.speed)
@@ -402,6 +416,7 @@ class Session:
             self._warmup.cancel()
         self.gears.stop()
         self.review.close()
+        self.operating_map.close()
         if self._sweep_timer is not None:
             self._sweep_timer.cancel()
         self.inbox.close()

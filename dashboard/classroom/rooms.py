@@ -296,7 +296,8 @@ def build_private(server, *, library, preset: str, speed: float, animation: bool
         session = Session(gui=client.gui, scene=client.scene, atomic=client.atomic, library=library, preset=preset,
                           speed=speed, lanes_factory=lanes_factory, animation=animation, view=view,
                           flush=client.flush, present=present,
-                          mc_lane_factory=lambda on_event: heavy.lane(cid, "montecarlo", on_event))
+                          mc_lane_factory=lambda on_event: heavy.lane(cid, "montecarlo", on_event),
+                          map_lane_factory=lambda on_event: heavy.lane(cid, "map", on_event))
         session.on_pair_changed = lambda pair: fit(client, pair)
         session.on_reset_view = lambda who: fit(client, session.case.pair)
         if allow_upload is not None:  # the firewall's opt-in (dashboard/classroom/firewall.py)

@@ -1,0 +1,113 @@
+"""The operating map in the dashboard, on a Session without a browser: the grid read from the tab (bad values
+refused naming the field), the job run for real in this process (dashboard.map_jobs, as the map lane runs it),
+the heat map of each quantity and direction with the hysteresis outline, and the cell picker moving the sliders."""
+import html
+import json
+import re
+
+import numpy as np
+import pytest
+
+from dashboard.case_library import CaseLibrary
+from dashboard.figures_map import QUANTITIES, map_heatmap
+from dashboard.map_jobs import MapRequest, operating_map_job
+from dashboard.session import Lanes, Session
+from fake_gui import FakeClient, FakeGears, FakeGui, FakeLane
+from solver.analysis.operating_map import REGIMES
+from solver.case_io import load_case
+
+
+@pytest.fixture
+def session():
+    gui, lanes = FakeGui(), {}
+
+    def lanes_factory(on_point, on_sweep):
+        lanes["point"], lanes["sweep"] = FakeLane(on_point), FakeLane(on_sweep)
+        return Lanes(lanes["point"], lanes["sweep"])
+
+    def map_lane(on_event):
+        lanes["map"] = FakeLane(on_event)
+        return lanes["map"]
+
+    s = Session(gui=gui, scene=None, atomic=None, library=CaseLibrary(), preset="cnh-28-43", speed=1.0,
+                lanes_factory=lanes_factory, gears=FakeGears(), mc_lane_factory=lambda on_event: FakeLane(on_event),
+                map_lane_factory=map_lane)
+    assert s.inbox.wait_idle()
+    yield s, lanes
+    s.close()
+
+
+def text(h) -> str:
+    return html.unescape(re.sub(r"\\(.)", r"\1", h.content))
+
+
+def small_grid(s):
+    p = s.map_panel
+    p.torque_from.value, p.torque_to.value, p.torques.value, p.speeds.value = 200.0, 470.0, 3, 12
+
+
+def test_the_map_is_computed_drawn_and_a_cell_moves_the_sliders(session):
+    s, lanes = session
+    small_grid(s)
+    s.map_panel.run.user_clicks(FakeClient())
+    assert s.inbox.wait_idle()
+    gen, fn, req = lanes["map"].jobs[-1]
+    assert fn == "dashboard.map_jobs:operating_map_job"
+    assert req.torques_Nm == (200.0, 335.0, 470.0) and req.points == 12
+    assert (req.start, req.stop) == (s.settings.sweep_start, s.settings.sweep_stop)
+    omap = operating_map_job(req)
+    lanes["map"].answer(gen, omap, seconds=1.0, cached=False)
+    assert s.inbox.wait_idle()
+    fig = s.map_panel.plot.figure.to_dict()
+    heat = fig["data"][0]
+    assert heat["type"] == "heatmap" and len(heat["z"]) == 3 and len(heat["z"][0]) == 12
+    assert heat["z"] == [[None if not np.isfinite(v) else pytest.approx(v, rel=1e-6) for v in row]
+                         for row in omap.dte_um[:, 0].tolist()]
+    assert "done in" in text(s.map_panel.status)
+    assert omap.hysteresis.any()  # the jump of this pair: forward and backward differ somewhere on the grid
+    outline = [t for t in fig["data"] if t["type"] == "contour"]
+    assert outline and outline[0]["z"] == omap.hysteresis.astype(float).tolist()
+    assert outline[0]["contours"]["coloring"] == "none"  # one colour: the line colour
+    s.map_panel.quantity.user_sets("contact regime", FakeClient())
+    s.map_panel.direction.user_sets("backward", FakeClient())
+    assert s.inbox.wait_idle()
+    heat = s.map_panel.plot.figure.to_dict()["data"][0]
+    assert heat["colorbar"]["ticktext"] == [r.replace("_", " ") for r in REGIMES]
+    assert heat["z"] == omap.regime[:, 1].astype(float).tolist()
+    # a cell: its torque and speed on the sliders, and solved
+    n = len(lanes["point"].jobs)
+    s.map_panel.cell_torque.value, s.map_panel.cell_speed.value = 335.0, 1.25
+    s.map_panel.goto.user_clicks(FakeClient())
+    assert s.inbox.wait_idle()
+    assert s.controls.value("torque_Nm") == 335.0 and s.controls.value("speed") == pytest.approx(1.25)
+    assert len(lanes["point"].jobs) > n
+    assert lanes["point"].jobs[-1][2].spec.torque_Nm == 335.0
+
+
+@pytest.mark.parametrize("field,value,says", [("torque_to", 100.0, "Map torque to (N m)"),
+                                              ("torques", 1, "Map torques"), ("speeds", 500, "Map speeds")])
+def test_a_bad_grid_is_refused_naming_the_field(session, field, value, says):
+    s, lanes = session
+    small_grid(s)
+    setattr(getattr(s.map_panel, field), "value", value)
+    s.map_panel.run.user_clicks(FakeClient())
+    assert s.inbox.wait_idle()
+    assert "map" not in lanes
+    assert "refused" in text(s.map_panel.status) and says in text(s.map_panel.status)
+
+
+def test_every_quantity_draws_and_unbounded_cells_are_not_data():
+    case = load_case("cnh-28-43")
+    omap = operating_map_job(MapRequest(case, (50.0, 470.0), 0.8, 1.2, 8))
+    for quantity in QUANTITIES:
+        for direction in ("forward", "backward"):
+            fig = map_heatmap(omap, quantity, direction).to_dict()
+            json.dumps(fig, allow_nan=False)  # NaN never reaches the page as a number
+            assert fig["data"][0]["type"] == "heatmap"
+    # an unbounded cell: blank in a numeric view, marked as not data
+    omap.regime[0, 0, 0] = REGIMES.index("unbounded")
+    omap.max_x[0, 0, 0] = np.nan
+    fig = map_heatmap(omap, "max x̄ (× 2b)", "forward").to_dict()
+    assert fig["data"][0]["z"][0][0] is None
+    marks = [t for t in fig["data"] if t.get("name") == "unbounded: not data"]
+    assert marks and marks[0]["x"] == [0.8] and marks[0]["y"] == [50.0]
