@@ -2,8 +2,9 @@
 
 ``point``: dashboard.jobs.point plus, for a Case, the mesh stiffness k/STE over a mesh cycle at the torque (the same
 ``case.stiffness()`` the model was built from: cached in this process) and the dynamic factor K_v of the response
-(solver.analysis.dynamic_factor, damping force "in_contact"). Both ride with the point result, so a gear-data
-change gives the stiffness plot, the 3D gears and the time history from one request.
+(solver.analysis.dynamic_factor, damping force "in_contact") and, for generated errors, the drawn tooth profiles of
+both gears (what the K-chart plots). They ride with the point result, so a gear-data change gives the stiffness
+plot, the K-chart, the 3D gears and the time history from one request.
 
 ``monte_carlo``: N error realisations from the tolerance (solver.analysis.mc_speed.run), progress per chunk of
 speeds, cancellable; the answer is the per-speed statistics (bands, P(contact loss), P(backside impact)).
@@ -25,6 +26,27 @@ class ReviewPointResult(PointResult):
     stiffness: object = None  # solver.gears.stiffness.MeshStiffness of the Case (None: a dimensionless model)
     dynamic: object = None  # solver.analysis.dynamic_factor.DynamicFactor (None: not defined, see dynamic_note)
     dynamic_note: str = ""
+    drawn: object = None  # DrawnProfiles of generated errors (None: the case's errors are not generated)
+
+
+@dataclass(frozen=True)
+class DrawnProfiles:
+    """The generated tooth profiles of both gears (ToothProfiles with their K-charts) and their seed: the part of
+    an ErrorSet the K-chart draws (13 kB pickled for 28/43 teeth; the hunting-cycle samples stay behind)."""
+
+    seed: int
+    profiles: tuple
+
+
+def drawn_profiles(case) -> DrawnProfiles | None:
+    """The profiles the case's generated errors are drawn from; None for table errors or errors off."""
+    if not (case.errors_enabled and case.error_source == "generated" and case.tolerance is not None):
+        return None
+    from solver.manufacturing.generate import ErrorOptions, generate_errors
+
+    options = ErrorOptions(harmonics=case.n_error_harmonics)  # as Case.error_harmonics draws them
+    es = generate_errors(case.pair, case.tolerance, int(case.seed), options=options)
+    return DrawnProfiles(es.seed, es.profiles)
 
 
 def point(req, ctx=None) -> ReviewPointResult:
@@ -37,6 +59,7 @@ def point(req, ctx=None) -> ReviewPointResult:
         out.dynamic_note = "a dimensionless model: no gear pair, no physical forces"
         return out
     out.stiffness = spec.stiffness()
+    out.drawn = drawn_profiles(spec)
     if res.model.smoothing is not None:
         out.dynamic_note = "K_v is defined for the exact dead zone (smoothing is on)"
     elif res.response.status in ("diverged", "unbounded"):

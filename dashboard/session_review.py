@@ -14,11 +14,13 @@ import time
 # classes (DynamicFactor, SpeedStatistics), and a first import of one module from two threads at once deadlocked
 # (a private sandbox's reader died with importlib's _DeadlockError, its plots then stayed "solving…").
 from solver.analysis import dynamic_factor, iso6336_case, iso6336_kv, mc_speed  # noqa: F401
+from solver.manufacturing import kchart as _kchart, profiles as _profiles  # noqa: F401  (DrawnProfiles holds them)
 from solver import units as solver_units
 from solver.validation import InputError, integer
 
 from . import units_view
 from .export_gate import GATE
+from .engineer_views import EngineerViews
 from .baseline import NO_NAME, Snapshot, Variants, bounded_name, comparison_rows, describe
 from .figures_engineering import monte_carlo_bands, stiffness_ste
 from .panels.review_panel import NO_BASELINE
@@ -48,6 +50,7 @@ class DesignReview:
         self.iso = None
         self._mc_lane = None
         self._mc_stats = None  # (SpeedStatistics, scale) of the last Monte Carlo
+        self.views = EngineerViews(panel=panel, show=plots.show)  # load sharing and K-charts
         plots.decorate = self.decorate
 
     # --- user actions (viser's callback threads): posted to the inbox ---
@@ -127,6 +130,7 @@ class DesignReview:
                 f"k_mean {stiff.k_mean * 1e-6:.1f} N/µm · k_pp {stiff.k_pp * 1e-6:.1f} N/µm · STE_pp "
                 f"{stiff.ste_pp * 1e6:.2f} µm · ε_α {stiff.contact_ratio:.3f} · shaded: geometric 1- and 2-pair "
                 f"zones; dashed: relief starts"])
+            self.views.draw(st.point_case, res)
         self.iso = self._iso()
         self.panel.show_lines(self.panel.readout, self.engineer_lines())
         self.key_numbers()
@@ -260,6 +264,7 @@ class DesignReview:
         now = self.snapshot(self.now_name())
         figures = [(title, fig) for title, fig in self.plots.figures()]
         figures.append(("Stiffness / STE", self.panel.stiffness.figure))
+        figures += self.views.figures()
         if self._mc_stats is not None:
             figures.append(("Monte Carlo", self.panel.mc.figure))
         notes = str(self.panel.notes.value or "")

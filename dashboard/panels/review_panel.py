@@ -1,5 +1,6 @@
 """The design review's widgets: units toggle, ISO grade, the engineer's readout, baseline and variants, the
-key-numbers table, Monte Carlo, notes and the review report; and two plot tabs (stiffness/STE, Monte Carlo).
+key-numbers table, Monte Carlo, notes and the review report; and plot tabs: stiffness/STE with the load sharing
+under it, the K-charts of both gears (point panel), Monte Carlo (sweep panel).
 
 User actions are reported as ``on_action(kind, client)``: "units", "grade", "pin", "baseline", "mc_run",
 "mc_cancel", "report". Everything shown that a user typed (variant names, notes) is escaped where it is shown.
@@ -50,6 +51,11 @@ class ReviewPanel:
         with plots.point_panel.add_tab("Stiffness / STE"):
             self.stiffness_note = gui.add_html(_table([]))
             self.stiffness = gui.add_plotly(F.empty("Mesh stiffness and STE"), aspect=0.8, config=_PLOT_CONFIG)
+            self.load_sharing = gui.add_plotly(F.empty("Load sharing"), aspect=0.55, config=_PLOT_CONFIG)
+        with plots.point_panel.add_tab("K-chart"):
+            self.kchart_note = gui.add_html(_table([]))
+            self.kcharts = tuple(gui.add_plotly(F.empty(f"K-chart of the {name}"), aspect=0.62, config=_PLOT_CONFIG)
+                                 for name in ("pinion", "gear"))
         with plots.sweep_panel.add_tab("Monte Carlo"):
             self.mc = gui.add_plotly(F.empty("Monte Carlo", "press Run Monte Carlo (Monte Carlo folder)"),
                                      aspect=0.62, config=_PLOT_CONFIG)
