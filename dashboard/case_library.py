@@ -6,6 +6,8 @@ from pathlib import Path
 
 from solver.validation import InputError
 
+from .settings import check_fits_the_dashboard
+
 
 class CaseLibrary:
     """The bundled presets plus files given on the command line (label → path), loaded once and kept."""
@@ -22,7 +24,7 @@ class CaseLibrary:
         return list(self._names)
 
     def load(self, name: str):
-        """The Case of a preset name or file label (InputError if unknown or invalid)."""
+        """The Case of a preset name or file label (InputError if unknown, invalid, or outside the GUI's ranges)."""
         from solver.case_io import load_case
 
         with self._lock:
@@ -31,6 +33,7 @@ class CaseLibrary:
         if name not in self._names:
             raise InputError("Preset", f"unknown preset {name!r} (known: {', '.join(self._names)})")
         case = load_case(self._extra.get(name, name))
+        check_fits_the_dashboard(case)
         with self._lock:
             self._cache[name] = case
         return case

@@ -98,6 +98,17 @@ class Param:
         v = min(max(float(value), lo), hi)
         return round(round(v / step) * step, 6)
 
+    def track_for(self, value) -> tuple[float, float]:
+        """The slider's (min, max) that shows ``value``: the declared track, widened to a value inside the allowed
+        range (lo … hi). A case's 1500 N m on the 10 … 1000 N m track widens it to 1500: clipped, the dashboard
+        would solve another case than the file's."""
+        lo, hi, _ = self.track
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value):
+            v = float(value)
+            lo = min(lo, v if self.lo is None else max(v, self.lo))
+            hi = max(hi, v if self.hi is None else min(v, self.hi))
+        return lo, hi
+
 
 def as_whole(field: str, value) -> int:
     """An integer from a GUI number (floats that are whole numbers are accepted; NaN, None, 2.5 are not)."""

@@ -117,7 +117,7 @@ class Session:
                                  plots=self.plots)
         self.gear_edit = GearEditing(state=self.state, form=self.gear_form, marks=self.marks, status=self.status,
                                      use_pair=self._use_pair, use_case=self._use_case,
-                                     raw_inputs=self.controls.raw_values)
+                                     raw_inputs=self.controls.raw_values, show_source=self.controls.show_source)
         self.results = ResultViews(state=self.state, status=self.status, plots=self.plots, controls=self.controls,
                                    gears=self.gears, flush=self._flush, warmup_done=self._warmup_done,
                                    request_point=self._request_point)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from solver.validation import InputError
 
+from .settings import check_fits_the_dashboard
 from .gear_data import case_from_form, case_from_upload, form_key_of, geometry_checks, safe_name
 
 
@@ -26,11 +27,13 @@ class GearEditing:
         use_pair(case): the session takes an edited case as its base (same settings), and solves it.
         use_case(case, label): the session takes an uploaded case like a preset (its settings too).
         raw_inputs(): the session's other inputs as the widgets hold them (a refusal stays until they change).
+        show_source(entry, preset): the preset dropdown names where the pair comes from (ControlsPanel).
     """
 
-    def __init__(self, *, state, form, marks, status, use_pair, use_case, raw_inputs):
+    def __init__(self, *, state, form, marks, status, use_pair, use_case, raw_inputs, show_source=None):
         self.state, self.form, self.marks, self.status = state, form, marks, status
         self._use_pair, self._use_case, self._raw_inputs = use_pair, use_case, raw_inputs
+        self._show_source = show_source or (lambda entry, preset: None)
         self.label = ""  # "edited in the browser", "uploaded: x.toml" (empty: the preset as it is)
         self.show_checks()
 
@@ -38,12 +41,13 @@ class GearEditing:
         self.form.show_checks(self._source() + geometry_checks(self.state.base_case.pair).lines, refused=refused)
 
     def _source(self) -> tuple[str, ...]:
-        """Where the pair shown comes from (the preset dropdown still names the preset it started from)."""
+        """Where the pair shown comes from (the preset dropdown says it too: ``label`` as its entry)."""
         return (f"pair: {self.label or 'as the preset ' + self.state.settings.preset}",)
 
     def preset_loaded(self) -> None:
-        """A preset (or an uploaded case) became the base: the form shows it."""
+        """A preset (or an uploaded case) became the base: the form shows it, the dropdown says where it is from."""
         self.form.show(self.state.base_case)
+        self._show_source(self.label, self.state.settings.preset)
         self.show_checks()
 
     def field_changed(self, key: str) -> None:
@@ -53,7 +57,9 @@ class GearEditing:
         except InputError as err:
             self._refuse(str(err), form_key_of(err.field) or key)
             return
-        self.label = "edited in the browser"
+        if self.label != "edited in the browser":
+            self.label = "edited in the browser"
+            self._show_source(self.label, self.state.settings.preset)  # choosing the preset again reloads it
         self.form.show(case)  # derived values (the other of backlash / centre distance) follow
         self.marks.clear()
         self.status.set(input_error="")
@@ -67,6 +73,7 @@ class GearEditing:
         shown = safe_name(name)
         try:
             case = case_from_upload(name, content)
+            check_fits_the_dashboard(case)  # e.g. 5000 N m: refused with the range, never clipped by the slider
         except InputError as err:
             reason = str(err)
             key = form_key_of(err.field)

@@ -79,6 +79,22 @@ def settings_from_case(case, preset: str, speed: float, previous: "Settings | No
     return Settings(**values)
 
 
+def check_fits_the_dashboard(case) -> None:
+    """Refuse a case (a preset file, an upload) with a value outside a GUI parameter's allowed range: the widget
+    would hold another value than the file's, and the dashboard would solve another case. InputError names the
+    GUI field, the case's value and the range (``python -m solver`` takes the case as it is)."""
+    s = settings_from_case(case, "", BY_KEY["speed"].default)
+    for p in SETTINGS:
+        if p.case_field is None:
+            continue
+        try:
+            p.validate(getattr(s, p.key))
+        except InputError as err:
+            raise InputError(err.field, f"{str(err)[len(err.field) + 1:]}: outside the dashboard's range "
+                             f"{p.lo:g} … {p.hi:g}{' ' + p.unit if p.unit else ''}; the case is refused, not "
+                             f"clipped (python -m solver takes it)") from None
+
+
 def case_from_settings(base, settings: "Settings"):
     """The preset's Case with the GUI's values applied (Case.replace validates them again).
 

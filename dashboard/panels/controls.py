@@ -30,7 +30,9 @@ class ControlsPanel:
         self.widgets: dict = {}
         self.folders: dict = {}  # folder name -> handle (other panels add to a folder: the gear form)
         self._tol_pair = tuple(settings.tolerance_um)  # one slider shows both gears' tolerance; keep the pair
-        options = {"preset": tuple(presets)}
+        self._presets = tuple(presets)
+        self._source = ""  # the preset dropdown's extra entry while the pair is not a preset's ("uploaded: x.toml")
+        options = {"preset": self._presets}
         folders: dict[str, list[Param]] = {}
         for p in SETTINGS + VIEW:
             folders.setdefault(p.folder, []).append(p)
@@ -72,6 +74,8 @@ class ControlsPanel:
         def cb(event) -> None:
             if event.client is None:  # a programmatic update (show, set_speed): not a user action
                 return
+            if key == "preset" and self._source and self.widgets[key].value == self._source:
+                return  # the pair already comes from there
             if key == "tolerance_um" and not isinstance(self.widgets[key].value, (int, float)):
                 pass  # not a number: read() refuses it
             elif key == "tolerance_um":
@@ -103,6 +107,8 @@ class ControlsPanel:
                 v = bool(v)
             elif p.widget == "dropdown":
                 v = str(v)
+            if p.key == "preset" and self._source and v == self._source:
+                v = self._source_preset  # the settings keep a preset's name (state file, saved settings)
             values[p.key] = v
         return Settings(**values).validated()
 
@@ -115,7 +121,7 @@ class ControlsPanel:
         """Put settings into the widgets."""
         self._tol_pair = tuple(s.tolerance_um)
         for p in SETTINGS:
-            self.widgets[p.key].value = _widget_value(p, getattr(s, p.key))
+            self._put(p, getattr(s, p.key))
         if grade is not None:
             self.grade.value = grade
 
@@ -132,7 +138,28 @@ class ControlsPanel:
         p = BY_KEY[key]
         if p.pair:
             self._tol_pair = tuple(s.tolerance_um)
-        self.widgets[key].value = _widget_value(p, getattr(s, key))
+        self._put(p, getattr(s, key))
+
+    def show_source(self, entry: str, preset: str) -> None:
+        """The preset dropdown says where the pair comes from: ``entry`` ("uploaded: x.toml", plain text, bounded)
+        as its first choice while the pair is not ``preset``'s as it is; "" puts the preset names back."""
+        self._source, self._source_preset = entry, preset
+        h = self.widgets["preset"]
+        options = ((entry,) if entry else ()) + self._presets
+        if tuple(h.options) != options:
+            h.options = options
+        h.value = entry or preset
+
+    def _put(self, p: Param, value) -> None:
+        """A value into its widget; a slider's track is widened to hold it (never clipped: see Param.track_for)."""
+        h = self.widgets[p.key]
+        if p.key == "preset" and self._source:
+            self._source_preset, value = value, self._source
+        if p.widget == "slider":
+            lo, hi = p.track_for(value[0] if p.pair else value)
+            if (h.min, h.max) != (lo, hi):
+                h.min, h.max = lo, hi
+        h.value = _widget_value(p, value)
 
     def errors_from_table(self, table: bool, why: str) -> None:
         """The tolerance, grade, seed and New gear set apply to generated errors only: disabled for the table,
@@ -142,7 +169,7 @@ class ControlsPanel:
         self.widgets["tolerance_um"].hint = why if table else BY_KEY["tolerance_um"].hint
 
     def set_speed(self, speed: float) -> None:
-        self.widgets["speed"].value = _widget_value(BY_KEY["speed"], speed)
+        self._put(BY_KEY["speed"], speed)
 
     def handles(self) -> list:
         """Every input handle of this panel (for the guard's lists)."""
@@ -152,8 +179,9 @@ class ControlsPanel:
 def _widget_value(p: Param, value):
     if p.pair:
         value = value[0]
-    if p.widget == "slider":
-        return p.to_track(value)
+    if p.widget == "slider":  # on the track widened to it (Param.track_for), exactly: a case's 470.5 N m stays
+        lo, hi = p.track_for(value)
+        return round(min(max(float(value), lo), hi), 9)
     if p.widget == "int":
         return int(value)
     return value
@@ -163,8 +191,8 @@ def _add_widget(gui, p: Param, value, options: tuple):
     hint = p.hint or None
     shown = _widget_value(p, value)
     if p.widget == "slider":
-        lo, hi, step = p.track
-        return gui.add_slider(p.label, lo, hi, step, shown, hint=hint)
+        lo, hi = p.track_for(shown)
+        return gui.add_slider(p.label, lo, hi, p.track[2], shown, hint=hint)
     if p.widget in ("number", "int"):
         h = gui.add_number(p.label, shown, step=p.track[2], hint=hint)
         if p.widget == "int":
