@@ -51,6 +51,14 @@ def _gear_fields(which: str) -> tuple[GearField, ...]:
         GearField(f"{w}.relief.tip_magnitude_m", "Tip relief C_a", "µm", (w, "relief", "tip_magnitude_m"), 1e-6, 0.1),
         GearField(f"{w}.relief.tip_start_roll_deg", "Tip relief start ξ", "deg",
                   (w, "relief", "tip_start_roll_deg"), 1.0, 0.01),
+        GearField(f"{w}.relief.root_magnitude_m", "Root relief C_f", "µm", (w, "relief", "root_magnitude_m"), 1e-6,
+                  0.1),
+        GearField(f"{w}.relief.root_start_roll_deg", "Root relief start ξ", "deg",
+                  (w, "relief", "root_start_roll_deg"), 1.0, 0.01),
+        GearField(f"{w}.relief.root_end_roll_deg", "Root relief end ξ", "deg", (w, "relief", "root_end_roll_deg"),
+                  1.0, 0.01),
+        GearField(f"{w}.youngs_modulus_Pa", "Young's modulus E", "GPa", (w, "youngs_modulus_Pa"), 1e9, 1.0),
+        GearField(f"{w}.poisson_ratio", "Poisson's ratio ν", "", (w, "poisson_ratio"), 1.0, 0.01),
     )
 
 

@@ -12,6 +12,8 @@ from solver.validation import InputError
 
 from .settings import check_fits_the_dashboard
 from .gear_data import case_from_form, case_from_upload, form_key_of, geometry_checks, safe_name
+from .materials import MATERIALS, checked_density, disc_inertia_kg_m2
+from .panels.gear_form import DENSITY, GEARS, INERTIA_FROM_DENSITY, MATERIAL
 
 
 def drawn_geometry(pair) -> tuple:
@@ -38,7 +40,9 @@ class GearEditing:
         self.show_checks()
 
     def show_checks(self, refused: str = "") -> None:
-        self.form.show_checks(self._source() + geometry_checks(self.state.base_case.pair).lines, refused=refused)
+        case = self.state.base_case
+        self.form.show_checks(self._source() + geometry_checks(case.pair).lines + self._inertia_lines(case),
+                              refused=refused)
 
     def _source(self) -> tuple[str, ...]:
         """Where the pair shown comes from (the preset dropdown says it too: ``label`` as its entry)."""
@@ -51,6 +55,10 @@ class GearEditing:
         self.show_checks()
 
     def field_changed(self, key: str) -> None:
+        which, _, action = key.partition(".")
+        if action in (MATERIAL, DENSITY, INERTIA_FROM_DENSITY):
+            self._material_action(which, action)
+            return
         values = {k: self.form.value(k) for k in self.form.widgets}
         try:
             case = case_from_form(self.state.base_case, values)
@@ -67,7 +75,45 @@ class GearEditing:
         self._use_pair(case)
 
     def show_checks_of(self, case) -> None:
-        self.form.show_checks(self._source() + geometry_checks(case.pair).lines)
+        self.form.show_checks(self._source() + geometry_checks(case.pair).lines + self._inertia_lines(case))
+
+    # --- material and inertia (form helpers: they write E, ν or J, then the edit goes through the loader) ---
+    def _material_action(self, which: str, action: str) -> None:
+        if action == MATERIAL:
+            name = str(self.form.value(f"{which}.{MATERIAL}"))
+            if name not in MATERIALS:  # custom: E and ν stay as typed
+                return
+            m = MATERIALS[name]
+            self.form.widgets[f"{which}.youngs_modulus_Pa"].value = round(m.youngs_modulus_Pa / 1e9, 9)
+            self.form.widgets[f"{which}.poisson_ratio"].value = m.poisson_ratio
+            self.form.extras[f"{which}.{DENSITY}"].value = m.density_kg_m3
+            self.field_changed(f"{which}.youngs_modulus_Pa")
+            return
+        density_key = f"{which}.{DENSITY}"
+        try:
+            rho = checked_density(density_key, self.form.value(density_key))
+        except InputError as err:
+            self._refuse(str(err), density_key)
+            return
+        self.marks.clear()
+        if action == INERTIA_FROM_DENSITY:
+            gear = getattr(self.state.base_case.pair, which)
+            self.form.widgets[f"{which}.inertia_kg_m2"].value = float(f"{disc_inertia_kg_m2(gear, rho):.6g}")
+            self.field_changed(f"{which}.inertia_kg_m2")
+        else:
+            self.show_checks()
+
+    def _inertia_lines(self, case) -> tuple[str, ...]:
+        out = []
+        for which in GEARS:
+            gear = getattr(case.pair, which)
+            try:
+                rho = checked_density("", self.form.value(f"{which}.{DENSITY}"))
+            except InputError:
+                continue
+            out.append(f"{which}: J = {gear.inertia_kg_m2:.3g} kg m² (a disc of ρ = {rho:g} kg/m³ to the pitch "
+                       f"circle: {disc_inertia_kg_m2(gear, rho):.3g} kg m²)")
+        return tuple(out)
 
     def upload(self, name, content) -> None:
         shown = safe_name(name)
@@ -88,7 +134,7 @@ class GearEditing:
         self.status.set(input_error="")
 
     def _refuse(self, reason: str, key: str) -> None:
-        self.marks.mark(self.form.widgets[key], reason)
+        self.marks.mark(self.form.widgets.get(key) or self.form.extras[key], reason)
         self.state.inputs_at_error = self._raw_inputs()  # the mark stays until an input changes
         self.status.set(input_error=f"{reason} (the plots keep the last accepted pair)")
         self.show_checks(refused=reason)

@@ -108,3 +108,70 @@ def test_after_a_gear_edit_the_dropdown_says_so_and_choosing_the_preset_reverts(
     assert s.inbox.wait_idle()
     assert pl.jobs[-1][2].spec.pair.pinion.relief.tip_magnitude_m == pytest.approx(16e-6)
     assert dropdown.value == "cnh-28-43"
+
+
+# --- the gear form's root relief, material and inertia fields ---
+def field(s, key):
+    return s.gear_form.widgets.get(key) or s.gear_form.extras[key]
+
+
+def marked(s, key) -> str:
+    return s.marks.marked.get(field(s, key)._impl.uuid, "")
+
+
+def test_root_relief_fields_solve_the_new_relief_and_a_bad_one_is_marked(session):
+    s, gui, pl, gears = session
+    field(s, "gear.relief.root_magnitude_m").user_sets(10.0, FakeClient())
+    assert s.inbox.wait_idle()
+    relief = pl.jobs[-1][2].spec.pair.gear.relief
+    assert relief.root_magnitude_m == pytest.approx(10e-6) and relief.root_end_roll_deg == pytest.approx(20.576)
+    n = len(pl.jobs)
+    field(s, "pinion.relief.root_end_roll_deg").user_sets(25.0, FakeClient())  # above the start (23.471°)
+    assert s.inbox.wait_idle()
+    assert len(pl.jobs) == n
+    assert "must be below root_start_roll_deg" in marked(s, "pinion.relief.root_end_roll_deg")
+
+
+def test_a_named_material_sets_e_and_nu_and_custom_values_are_range_checked(session):
+    s, gui, pl, gears = session
+    assert field(s, "gear.material").value == "steel"  # Table 1: E = 206 GPa, ν = 0.3
+    field(s, "gear.material").user_sets("grey cast iron (GJL)", FakeClient())
+    assert s.inbox.wait_idle()
+    gear = pl.jobs[-1][2].spec.pair.gear
+    assert (gear.youngs_modulus_Pa, gear.poisson_ratio) == (126e9, 0.3)
+    assert pl.jobs[-1][2].spec.pair.pinion.youngs_modulus_Pa == 206e9
+    assert field(s, "gear.youngs_modulus_Pa").value == 126.0 and field(s, "gear.density_kg_m3").value == 7200.0
+    field(s, "pinion.youngs_modulus_Pa").user_sets(190.0, FakeClient())  # a drawing's own value: custom
+    assert s.inbox.wait_idle()
+    assert pl.jobs[-1][2].spec.pair.pinion.youngs_modulus_Pa == pytest.approx(190e9)
+    assert field(s, "pinion.material").value == "custom"
+    n = len(pl.jobs)
+    field(s, "pinion.youngs_modulus_Pa").user_sets(2000.0, FakeClient())
+    field(s, "pinion.poisson_ratio").user_sets(0.3, FakeClient())  # another box: the draft is still refused
+    assert s.inbox.wait_idle()
+    assert len(pl.jobs) == n and "youngs_modulus_Pa must be <= 1e+12 Pa" in marked(s, "pinion.youngs_modulus_Pa")
+
+
+def test_inertia_from_density_is_the_disc_value_and_a_bad_density_is_marked(session):
+    from dashboard.materials import disc_inertia_kg_m2
+
+    s, gui, pl, gears = session
+    field(s, "pinion.density_kg_m3").user_sets(100.0, FakeClient())
+    assert s.inbox.wait_idle()
+    assert "pinion.density_kg_m3 must be >= 500 kg/m³" in marked(s, "pinion.density_kg_m3")
+    field(s, "pinion.density_kg_m3").user_sets(7850.0, FakeClient())
+    field(s, "pinion.inertia_from_density").user_clicks(FakeClient())
+    assert s.inbox.wait_idle()
+    pinion = pl.jobs[-1][2].spec.pair.pinion
+    expected = 7850.0 * 3.141592653589793 * 0.020 * (0.084**4 - 0.040**4) / 32  # ρ π b (d⁴ − d_bore⁴)/32
+    assert pinion.inertia_kg_m2 == pytest.approx(expected, rel=1e-5)
+    assert disc_inertia_kg_m2(pinion, 7850.0) == pytest.approx(expected)
+    assert "a disc of ρ = 7850 kg/m³" in text(s.gear_form.checks)
+
+
+def test_an_upload_with_a_bad_material_names_the_field(session):
+    s, gui, pl, gears = session
+    bad = load_case("cnh-28-43").to_toml().replace("poisson_ratio = 0.3", "poisson_ratio = 0.6", 1)
+    s.gear_form.on_upload("nu.toml", bad.encode(), FakeClient())
+    assert s.inbox.wait_idle()
+    assert "pinion.poisson_ratio must be < 0.5" in marked(s, "pinion.poisson_ratio")
