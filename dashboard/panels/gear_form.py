@@ -40,7 +40,8 @@ class GearForm:
         else:
             self._build(gui)
         for key, h in (self.widgets | self.extras).items():
-            h.on_update(lambda event, key=key: on_field(key, event.client) if event.client is not None else None)
+            subscribe = h.on_click if key.endswith(INERTIA_FROM_DENSITY) else h.on_update  # a button: clicks
+            subscribe(lambda event, key=key: on_field(key, event.client) if event.client is not None else None)
         self.download.on_click(lambda event: on_download(event.client) if event.client is not None else None)
 
     def _build(self, gui) -> None:
