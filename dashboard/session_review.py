@@ -129,7 +129,7 @@ class DesignReview:
             self.panel.show_lines(self.panel.stiffness_note, [
                 f"k_mean {stiff.k_mean * 1e-6:.1f} N/µm · k_pp {stiff.k_pp * 1e-6:.1f} N/µm · STE_pp "
                 f"{stiff.ste_pp * 1e6:.2f} µm · ε_α {stiff.contact_ratio:.3f} · shaded: geometric 1- and 2-pair "
-                f"zones; dashed: relief starts"])
+                f"zones; dashed: relief starts; the load sharing is under the plot"])
             self.views.draw(st.point_case, res)
         self.iso = self._iso()
         self.panel.show_lines(self.panel.readout, self.engineer_lines())

@@ -129,3 +129,63 @@ def test_baseline_ghost_key_numbers_and_the_report(server, browser, tmp_path_fac
         report.close()
     finally:
         ctx.set_offline(False)
+
+
+def test_load_sharing_kchart_and_the_uploaded_pairs_name_in_the_page(server, browser, tmp_path_factory):
+    url, _ = server
+    page = browser(url, width=1600, height=1000)
+    page.get_by_text("Stiffness / STE", exact=True).click()  # a plot is drawn once its tab is shown
+    upload(page, "table1 heavy.toml", load_case("cnh-28-43").replace(torque_Nm=1500.0).to_toml())
+    page.wait_for_function("() => [...document.querySelectorAll('.js-plotly-plot .gtitle')]"
+                           ".some(e => e.textContent.includes('load sharing at 1500 N m'))", timeout=120_000)
+    # the dropdown names the file, the torque box holds the file's 1500 N m (not the track's 1000)
+    assert page.locator("label", has_text="Preset").first.evaluate(
+        "e => document.getElementById(e.getAttribute('for')).value") == "uploaded: table1 heavy.toml"
+    thumb = page.evaluate("""() => {
+        const id = [...document.querySelectorAll('label')].find(l => l.textContent.includes('Torque (N m)')).htmlFor;
+        let e = document.getElementById(id);
+        while (e && !e.querySelector('[role=slider]')) e = e.parentElement;
+        const t = e.querySelector('[role=slider]');
+        return [t.getAttribute('aria-valuenow'), t.getAttribute('aria-valuemax')];
+    }""")
+    assert [float(v) for v in thumb] == [1500.0, 1500.0], thumb
+    settle(page)
+    close_notices(page)
+    page.locator(".js-plotly-plot", has_text="load sharing at").first.scroll_into_view_if_needed()
+    time.sleep(0.5)
+    page.screenshot(path=shot(tmp_path_factory, "review-load-sharing.png"))
+    page.set_viewport_size({"width": 1280, "height": 720})
+    time.sleep(1.0)
+    page.screenshot(path=shot(tmp_path_factory, "review-load-sharing-1280.png"))
+    page.set_viewport_size({"width": 1600, "height": 1000})
+    page.get_by_text("K-chart", exact=True).click()
+    page.wait_for_function("() => document.body.innerText.includes(\"No K-chart: this case uses the paper's error\")")
+    page.locator("label", has_text="Error source").first.click()
+    page.get_by_role("option", name="generated from tolerance (seed)").click()
+    page.wait_for_function("() => [...document.querySelectorAll('.js-plotly-plot .gtitle')]"
+                           ".some(e => e.textContent.includes('K-chart of the gear, seed'))", timeout=120_000)
+    page.wait_for_function("() => document.body.innerText.includes('band (grey) = the tolerance')")
+    settle(page)
+    close_notices(page)
+    page.screenshot(path=shot(tmp_path_factory, "review-kchart.png"))
+    page.set_viewport_size({"width": 1280, "height": 720})
+    time.sleep(1.0)
+    page.screenshot(path=shot(tmp_path_factory, "review-kchart-1280.png"))
+    page.set_viewport_size({"width": 1600, "height": 1000})
+
+    # the gear form's material: a named one writes E and ν, the pair is solved with them
+    open_folder(page, "Gear data (drawing)")
+    open_folder(page, "Gear")
+    page.locator("label", has_text="Material").nth(1).click()
+    page.get_by_role("option", name="grey cast iron (GJL)").click()
+    page.wait_for_function("""() => {
+        const l = [...document.querySelectorAll('label')].filter(l => l.textContent.includes("Young's modulus E"))[1];
+        return document.getElementById(l.htmlFor).value === '126';
+    }""")
+    page.wait_for_function("() => document.body.innerText.includes('a disc of ρ = 7200 kg/m³')")
+    page.locator("label", has_text="Root relief C_f").nth(1).scroll_into_view_if_needed()
+    close_notices(page)
+    page.screenshot(path=shot(tmp_path_factory, "review-form-material.png"))
+    page.set_viewport_size({"width": 1280, "height": 720})
+    time.sleep(1.0)
+    page.screenshot(path=shot(tmp_path_factory, "review-form-material-1280.png"))
