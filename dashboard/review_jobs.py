@@ -12,6 +12,7 @@ speeds, cancellable; the answer is the per-speed statistics (bands, P(contact lo
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -42,10 +43,15 @@ def drawn_profiles(case) -> DrawnProfiles | None:
     """The profiles the case's generated errors are drawn from; None for table errors or errors off."""
     if not (case.errors_enabled and case.error_source == "generated" and case.tolerance is not None):
         return None
+    return _drawn(case.pair, case.tolerance, int(case.seed), case.n_error_harmonics)
+
+
+@lru_cache(maxsize=8)  # a speed change solves the same pair again: 3-5 ms of drawing saved per point
+def _drawn(pair, tolerance, seed: int, n_harmonics: int) -> DrawnProfiles:
     from solver.manufacturing.generate import ErrorOptions, generate_errors
 
-    options = ErrorOptions(harmonics=case.n_error_harmonics)  # as Case.error_harmonics draws them
-    es = generate_errors(case.pair, case.tolerance, int(case.seed), options=options)
+    options = ErrorOptions(harmonics=n_harmonics)  # as Case.error_harmonics draws them
+    es = generate_errors(pair, tolerance, seed, options=options)
     return DrawnProfiles(es.seed, es.profiles)
 
 

@@ -27,6 +27,15 @@ def shot(tmp_path_factory, name: str) -> str:
     return str(tmp_path_factory.mktemp("review") / name)
 
 
+def shots(page, tmp_path_factory, name: str) -> None:
+    """``name``.png at 1600×1000 and ``name``-1280.png at 1280×720; the page is left at 1600×1000."""
+    page.screenshot(path=shot(tmp_path_factory, f"{name}.png"))
+    page.set_viewport_size({"width": 1280, "height": 720})
+    time.sleep(1.0)
+    page.screenshot(path=shot(tmp_path_factory, f"{name}-1280.png"))
+    page.set_viewport_size({"width": 1600, "height": 1000})
+
+
 def titles(page) -> list[str]:
     return page.evaluate("() => [...document.querySelectorAll('.js-plotly-plot .gtitle')].map(e => e.textContent)")
 
@@ -68,11 +77,7 @@ def test_upload_replaces_the_pair_and_a_bad_file_is_refused_with_its_field(serve
     changed = (abs(canvas_after.astype(int) - canvas_before.astype(int)).sum(axis=-1) > 30).mean()
     assert changed > 0.02, f"only {changed:.1%} of the 3D view changed"
     close_notices(page)
-    page.screenshot(path=shot(tmp_path_factory, "review-stiffness.png"))
-    page.set_viewport_size({"width": 1280, "height": 720})
-    time.sleep(1.0)
-    page.screenshot(path=shot(tmp_path_factory, "review-stiffness-1280.png"))
-    page.set_viewport_size({"width": 1600, "height": 1000})
+    shots(page, tmp_path_factory, "review-stiffness")
 
     bad = other.to_toml().replace("module_m = 0.003", "module_m = 3.0")
     upload(page, "bad.toml", bad)
@@ -107,10 +112,7 @@ def test_baseline_ghost_key_numbers_and_the_report(server, browser, tmp_path_fac
     assert "now: cnh-28-43, tip relief 4/18 µm, 470 N m (edited in the browser)" in names
     settle(page)
     close_notices(page)
-    page.screenshot(path=shot(tmp_path_factory, "review-baseline.png"))
-    page.set_viewport_size({"width": 1280, "height": 720})
-    time.sleep(1.0)
-    page.screenshot(path=shot(tmp_path_factory, "review-baseline-1280.png"))
+    shots(page, tmp_path_factory, "review-baseline")
 
     with page.expect_download(timeout=120_000) as dl:
         page.get_by_role("button", name="Review report (HTML)").click()
@@ -153,11 +155,7 @@ def test_load_sharing_kchart_and_the_uploaded_pairs_name_in_the_page(server, bro
     close_notices(page)
     page.locator(".js-plotly-plot", has_text="load sharing at").first.scroll_into_view_if_needed()
     time.sleep(0.5)
-    page.screenshot(path=shot(tmp_path_factory, "review-load-sharing.png"))
-    page.set_viewport_size({"width": 1280, "height": 720})
-    time.sleep(1.0)
-    page.screenshot(path=shot(tmp_path_factory, "review-load-sharing-1280.png"))
-    page.set_viewport_size({"width": 1600, "height": 1000})
+    shots(page, tmp_path_factory, "review-load-sharing")
     page.get_by_text("K-chart", exact=True).click()
     page.wait_for_function("() => document.body.innerText.includes(\"No K-chart: this case uses the paper's error\")")
     page.locator("label", has_text="Error source").first.click()
@@ -167,11 +165,7 @@ def test_load_sharing_kchart_and_the_uploaded_pairs_name_in_the_page(server, bro
     page.wait_for_function("() => document.body.innerText.includes('band (grey) = the tolerance')")
     settle(page)
     close_notices(page)
-    page.screenshot(path=shot(tmp_path_factory, "review-kchart.png"))
-    page.set_viewport_size({"width": 1280, "height": 720})
-    time.sleep(1.0)
-    page.screenshot(path=shot(tmp_path_factory, "review-kchart-1280.png"))
-    page.set_viewport_size({"width": 1600, "height": 1000})
+    shots(page, tmp_path_factory, "review-kchart")
 
     # the gear form's material: a named one writes E and ν, the pair is solved with them
     open_folder(page, "Gear data (drawing)")
@@ -185,7 +179,4 @@ def test_load_sharing_kchart_and_the_uploaded_pairs_name_in_the_page(server, bro
     page.wait_for_function("() => document.body.innerText.includes('a disc of ρ = 7200 kg/m³')")
     page.locator("label", has_text="Root relief C_f").nth(1).scroll_into_view_if_needed()
     close_notices(page)
-    page.screenshot(path=shot(tmp_path_factory, "review-form-material.png"))
-    page.set_viewport_size({"width": 1280, "height": 720})
-    time.sleep(1.0)
-    page.screenshot(path=shot(tmp_path_factory, "review-form-material-1280.png"))
+    shots(page, tmp_path_factory, "review-form-material")
