@@ -46,6 +46,11 @@ def test_load_sharing_is_drawn_with_the_zones_and_table_errors_say_why_there_is_
     assert "paper's error table" in text(s.review_panel.kchart_note)
     for h in s.review_panel.kcharts:
         assert "lower allowance" not in traces(h.figure)
+    # a torque change is a new point request: the load sharing of its answer is drawn
+    s.controls.widgets["torque_Nm"].user_sets(300.0, FakeClient())
+    assert s.inbox.wait_idle()
+    answer_latest(s, pl)
+    assert "load sharing at 300 N m" in s.review_panel.load_sharing.figure.layout["title"]["text"]
 
 
 def test_generated_errors_draw_both_kcharts_with_the_tolerance_band_and_follow_tolerance_and_seed(session):
