@@ -13,6 +13,7 @@ import copy
 import math
 from dataclasses import dataclass
 
+from solver.gears.relief import KINDS as RELIEF_KINDS
 from solver.validation import InputError
 
 UPLOAD_MAX_BYTES = 64 * 1024  # a preset is 2-4 kB; 64 kB leaves room for a long error table and comments
@@ -31,6 +32,7 @@ class GearField:
     scale: float = 1.0
     step: float = 0.001
     integer: bool = False
+    choices: tuple = ()  # a text field (a dropdown): its allowed values
 
     @property
     def label(self) -> str:
@@ -51,6 +53,7 @@ def _gear_fields(which: str) -> tuple[GearField, ...]:
         GearField(f"{w}.relief.tip_magnitude_m", "Tip relief C_a", "µm", (w, "relief", "tip_magnitude_m"), 1e-6, 0.1),
         GearField(f"{w}.relief.tip_start_roll_deg", "Tip relief start ξ", "deg",
                   (w, "relief", "tip_start_roll_deg"), 1.0, 0.01),
+        GearField(f"{w}.relief.kind", "Relief shape", "", (w, "relief", "kind"), choices=RELIEF_KINDS),
         GearField(f"{w}.relief.root_magnitude_m", "Root relief C_f", "µm", (w, "relief", "root_magnitude_m"), 1e-6,
                   0.1),
         GearField(f"{w}.relief.root_start_roll_deg", "Root relief start ξ", "deg",
@@ -95,7 +98,7 @@ def form_values(case) -> dict[str, float]:
             v = case.pair.a_m
         elif f.key.endswith("profile_shift") and v is None:
             v = _gear(case, f.key).generating_shift  # a drawing given by thickness: its equivalent shift
-        out[f.key] = int(v) if f.integer else round(float(v) / f.scale, 9)
+        out[f.key] = v if f.choices else int(v) if f.integer else round(float(v) / f.scale, 9)
     return out
 
 
@@ -113,6 +116,12 @@ def case_from_form(case, values: dict):
         f = BY_KEY.get(key)
         if f is None:
             raise InputError(key, "is not a gear-pair field")
+        if f.choices:
+            if value not in f.choices:
+                raise InputError(_schema_name(f), f"must be one of {f.choices}, got {value!r}")
+            if value != shown[key]:
+                d[f.path[0]][f.path[1]][f.path[2]] = value
+            continue
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(float(value)):
             raise InputError(_schema_name(f), f"must be a number, got {value!r}")
         if f.integer and float(value) != int(value):

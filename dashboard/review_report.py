@@ -42,6 +42,10 @@ def _table(rows, head) -> str:
     return "\n".join(out) + "</table>"
 
 
+def _shown(value) -> str:
+    return value if isinstance(value, str) else f"{value:.6g}"  # the relief shape is text
+
+
 def input_rows(now, baseline) -> list[tuple[str, str, str]]:
     """(input, baseline, now) rows: gear data in the form's units, operating point, errors, options."""
     vn = form_values(now.case)
@@ -49,7 +53,7 @@ def input_rows(now, baseline) -> list[tuple[str, str, str]]:
     rows = [("case", baseline.case.name if baseline else "—", now.case.name)]
     for f in FIELDS:
         label = f"{'.'.join(f.path)} ({f.unit})" if f.unit else ".".join(f.path)
-        rows.append((label, f"{vb[f.key]:.6g}" if f.key in vb else "—", f"{vn[f.key]:.6g}"))
+        rows.append((label, _shown(vb[f.key]) if f.key in vb else "—", _shown(vn[f.key])))
 
     def op(snap):
         if snap is None:

@@ -175,3 +175,19 @@ def test_an_upload_with_a_bad_material_names_the_field(session):
     s.gear_form.on_upload("nu.toml", bad.encode(), FakeClient())
     assert s.inbox.wait_idle()
     assert "pinion.poisson_ratio must be < 0.5" in marked(s, "pinion.poisson_ratio")
+
+
+def test_the_relief_shape_is_a_choice_of_the_loader_and_goes_into_the_report(session):
+    from dashboard.review_report import input_rows
+
+    s, gui, pl, gears = session
+    field(s, "gear.relief.kind").user_sets("parabolic", FakeClient())
+    assert s.inbox.wait_idle()
+    case = pl.jobs[-1][2].spec
+    assert case.pair.gear.relief.kind == "parabolic" and case.pair.pinion.relief.kind == "linear"
+    rows = dict((r[0], r[2]) for r in input_rows(s.review.snapshot("now"), None))
+    assert rows["gear.relief.kind"] == "parabolic" and rows["gear.relief.root_magnitude_m (µm)"] == "18"
+    n = len(pl.jobs)
+    field(s, "gear.relief.kind").user_sets("cubic", FakeClient())  # a crafted value: the loader's choices only
+    assert s.inbox.wait_idle()
+    assert len(pl.jobs) == n and "must be one of ('linear', 'parabolic')" in marked(s, "gear.relief.kind")

@@ -52,8 +52,14 @@ class GearForm:
                     for f in fields:
                         if f.key.endswith(".youngs_modulus_Pa"):
                             self._add_material(gui, title.lower())
-                        h = gui.add_number(f.label, self._values[f.key], step=f.step,
-                                           hint=f"{'.'.join(f.path)} of the case TOML (shown in {f.unit or 'units'})")
+                        hint = f"{'.'.join(f.path)} of the case TOML (shown in {f.unit or 'units'})"
+                        if f.choices:
+                            self.widgets[f.key] = gui.add_dropdown(
+                                f.label, f.choices, initial_value=self._values[f.key],
+                                hint=f"{'.'.join(f.path)}: how tip and root relief grow from their start roll "
+                                     "angles (linear: with the distance, parabolic: with its square)")
+                            continue
+                        h = gui.add_number(f.label, self._values[f.key], step=f.step, hint=hint)
                         if not f.integer:
                             h.precision = 6  # the drawing's digits, not viser's rounding of the step
                         self.widgets[f.key] = h
