@@ -322,7 +322,7 @@ class Session:
 
     def _goto_cell(self, torque_Nm: float, speed: float) -> None:
         """A cell of the operating map: its torque and speed on the sliders, then solved as any change."""
-        self.controls.widgets["torque_Nm"].value = torque_Nm
+        self.controls.put("torque_Nm", torque_Nm)
         self.controls.set_speed(speed)
         self.state.marker_dirty = True
         self._apply_change("case")

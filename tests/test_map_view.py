@@ -82,6 +82,12 @@ def test_the_map_is_computed_drawn_and_a_cell_moves_the_sliders(session):
     assert s.controls.value("torque_Nm") == 335.0 and s.controls.value("speed") == pytest.approx(1.25)
     assert len(lanes["point"].jobs) > n
     assert lanes["point"].jobs[-1][2].spec.torque_Nm == 335.0
+    # a cell above the torque slider's track (1000 N m): the track widens, the value is kept
+    s.map_panel.cell_torque.value = 1500.0
+    s.map_panel.goto.user_clicks(FakeClient())
+    assert s.inbox.wait_idle()
+    assert s.controls.value("torque_Nm") == 1500.0 and s.controls.widgets["torque_Nm"].max >= 1500.0
+    assert lanes["point"].jobs[-1][2].spec.torque_Nm == 1500.0
 
 
 @pytest.mark.parametrize("field,value,says", [("torque_to", 100.0, "Map torque to (N m)"),

@@ -150,6 +150,10 @@ class ControlsPanel:
             h.options = options
         h.value = entry or preset
 
+    def put(self, key: str, value) -> None:
+        """One parameter's value into its widget (a slider's track widened to hold it)."""
+        self._put(BY_KEY[key], value)
+
     def _put(self, p: Param, value) -> None:
         """A value into its widget; a slider's track is widened to hold it (never clipped: see Param.track_for)."""
         h = self.widgets[p.key]
