@@ -87,6 +87,7 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
     import solver.analysis.notable  # noqa: F401
     library = CaseLibrary(extra_presets or {})
     library.load(preset)  # fail before binding anything
+    saved = saved_settings_store(state_file)
     if not port_is_free(host, port):
         raise InputError("--port", f"{port} is already in use on {host}; choose another port")
     lanes: list[SolverWorker] = []
@@ -124,12 +125,13 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
         room = build_private(server, library=library, preset=preset, speed=speed, animation=animation, view=view,
                              workers=workers, time_limit_s=time_limit_s, limiter=limiter,
                              refuse_close_s=refuse_close_s, present=present, fit=lambda client, pair: fit_camera(
-                                 server, pair, clients=False, client=client), allow_upload=firewall.allow_upload)
+                                 server, pair, clients=False, client=client), allow_upload=firewall.allow_upload,
+                             saved=saved)
         fit_camera(server, library.load(preset).pair, clients=False)
         return Dashboard(server, None, [], room=room, firewall=firewall)
     session = Session(gui=server.gui, scene=server.scene, atomic=server.atomic, library=library, preset=preset,
                       speed=speed, lanes_factory=lanes_factory, animation=animation, view=view,
-                      flush=server.flush, present=present)
+                      flush=server.flush, present=present, saved=saved)
     session.on_pair_changed = lambda pair: fit_camera(server, pair)
     session.on_reset_view = lambda client: fit_camera(server, session.case.pair, client=client)
     fit_camera(server, session.case.pair, clients=False)
@@ -138,6 +140,25 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
     room, store = build_shared(server, session, presenter_key=presenter_key, limiter=limiter, state_file=state_file,
                                refuse_close_s=refuse_close_s)
     return Dashboard(server, session, lanes, room=room, store=store, firewall=firewall)
+
+
+def saved_settings_store(state_file: str | None):
+    """The server's named settings: kept in ``<state file>.saved-settings.json`` beside a state file, else in
+    memory only (dashboard/saved_settings.py). A file that cannot be used is named once in the terminal (and in
+    the folder's note line), and left as it is."""
+    import sys
+    from pathlib import Path
+
+    from .saved_settings import SavedSettings
+
+    path = None
+    if state_file:
+        p = Path(state_file).expanduser()
+        path = p.with_name(p.stem + ".saved-settings.json")
+    store = SavedSettings(path)
+    if store.problem:
+        print(f"warning: {store.problem}", file=sys.stderr, flush=True)
+    return store
 
 
 def fit_camera(server, pair, *, clients: bool = True, client=None) -> None:

@@ -40,6 +40,7 @@ from .session_refusals import PICKER_FIELD, Refusals
 from .session_results import ResultViews
 from .session_section import SectionJobs
 from .session_review import DesignReview
+from .session_saved import SavedView
 from .settings import CUSTOM, case_from_settings, iso_tolerance_um, matching_grade, new_seed, settings_from_case
 from .state import Inbox, SessionState
 from .warmup_status import WarmupStatus
@@ -73,7 +74,7 @@ class Session:
 
     def __init__(self, *, gui, scene, atomic, library: CaseLibrary, preset: str, speed: float, lanes_factory,
                  animation: bool = True, view: dict | None = None, flush=None, gears=None, present: bool = False,
-                 mc_lane_factory=None):
+                 mc_lane_factory=None, saved=None):
         self.library = library
         self.may_control = None  # set by the shared room when a presenter key guards the controls
         self.on_settings = None  # set when a state file keeps the settings
@@ -106,6 +107,8 @@ class Session:
                                   on_upload=lambda name, content, client: self._allowed(client) and self.inbox.post(
                                       self.gear_edit.upload, name, content))
         self.exports = ExportsPanel(gui, on_export=lambda kind, client: self.inbox.post(self._export, kind, client))
+        self.saved = SavedView(gui, store=saved, state=self.state, library=library, post=self.inbox.post,
+                               allowed=self._allowed, use_case=self._use_case) if saved is not None else None
         self.plots = PlotsPanel(gui, speed=settings.speed, on_goto_speed=self._user_goto_speed,
                                 on_section=self._user_section)
         self.presentation = Presentation(gui, self.plots, on=present, on_toggle=self._user_present)
@@ -263,13 +266,15 @@ class Session:
             return
         self._use_case(base, name=name, speed=speed)
 
-    def _use_case(self, base, label: str = "", *, name: str | None = None, speed: float | None = None) -> None:
-        """A new base case (a preset, or an uploaded file: ``label``): its settings, 3D gears and solves."""
+    def _use_case(self, base, label: str = "", *, name: str | None = None, speed: float | None = None,
+                  settings=None) -> None:
+        """A new base case (a preset, or an uploaded file: ``label``): its settings (or ``settings``, a
+        reopened setting), 3D gears and solves."""
         st = self.state
         st.base_case = base
-        st.settings = settings_from_case(base, st.settings.preset if name is None else name,
-                                         self.controls.value("speed") if speed is None else speed,
-                                         previous=st.settings)
+        st.settings = settings or settings_from_case(base, st.settings.preset if name is None else name,
+                                                     self.controls.value("speed") if speed is None else speed,
+                                                     previous=st.settings)
         self.controls.show(st.settings, grade=matching_grade(base.pair, st.settings.tolerance_um))
         st.case = base
         self.refusals.lock_table_widgets()
@@ -277,8 +282,8 @@ class Session:
         self.gears.set_pair(base.pair)
         if self.on_pair_changed is not None:
             self.on_pair_changed(base.pair)
-        if name is not None:
-            self.gear_edit.label = ""
+        if name is not None or settings is not None:
+            self.gear_edit.label = label
         self.gear_edit.preset_loaded()
         st.sweep_runs = []
         self.results.refresh_info()
@@ -402,6 +407,8 @@ class Session:
             self._warmup.cancel()
         self.gears.stop()
         self.review.close()
+        if self.saved is not None:
+            self.saved.close()
         if self._sweep_timer is not None:
             self._sweep_timer.cancel()
         self.inbox.close()

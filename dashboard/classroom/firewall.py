@@ -41,12 +41,15 @@ from .rate_log import RateLimitedLog
 # --- the policy: every client -> server message type the dashboard accepts, and nothing else -----------------------
 # Recorded from a real Chromium page on the dashboard (load, slider clicks and drags, typing, buttons, checkboxes,
 # dropdowns, camera orbit/zoom, a file download, a resize): it sends ViewerCameraMessage and GuiUpdateMessage only.
-# Uploads are listed because the mechanism exists, but a transfer is refused unless its input opted in.
+# Uploads are listed because the mechanism exists, but a transfer is refused unless its input opted in. A private
+# page also answers the server's localStorage read (its sandbox key), which viser sends it once after connecting.
 ALLOWED = {
     "ViewerCameraMessage": "_check_camera",
     "GuiUpdateMessage": "_check_gui_update",
     "FileTransferStartUpload": "_check_upload_start",
     "FileTransferPart": "_check_upload_part",
+    # the answer to the server's read of the page's localStorage (a private sandbox's key, classroom/keep.py)
+    "LocalStorageGetItemResponseMessage": "_check_storage_reply",
 }
 
 MAX_FRAME_BYTES = 16_384  # why: a camera message is ~220 B, a GUI update ~100 B plus its text
@@ -333,6 +336,17 @@ class _Gate:
                 return "value must be a few numbers"
         elif not _scalar_ok(v):
             return f"value must be a number, on/off or text of at most {MAX_TEXT_CHARS} characters"
+        return ""
+
+    def _check_storage_reply(self, msg, size) -> str:
+        """A short text or nothing: viser hands it only to a read waiting for that request_uuid; the keeper
+        looks up only a string of its keys' form."""
+        if set(msg) != {"type", "value", "error", "request_uuid"} or not isinstance(msg["request_uuid"], str) \
+                or len(msg["request_uuid"]) > MAX_UUID_CHARS:
+            return "malformed"
+        for key, most in (("value", MAX_UUID_CHARS), ("error", MAX_TEXT_CHARS)):
+            if msg[key] is not None and not (isinstance(msg[key], str) and len(msg[key]) <= most):
+                return f"{key} must be a text of at most {most} characters, or nothing"
         return ""
 
     def _check_upload_start(self, msg, size) -> str:

@@ -261,10 +261,11 @@ def build_shared(server, session, *, presenter_key: str | None, limiter: ClientL
 
 def build_private(server, *, library, preset: str, speed: float, animation: bool, view, workers: int,
                   time_limit_s: float, limiter: ClientLimiter, refuse_close_s: float, fit: Callable,
-                  present: bool = False, allow_upload: Callable | None = None) -> PrivateRoom:
+                  present: bool = False, allow_upload: Callable | None = None, saved=None) -> PrivateRoom:
     """The private mode: two fair schedulers (point solves, sweeps) of ``workers`` solver processes each, a third
     of one process for the heavy kinds (smoothing solves and sweeps, :func:`dashboard.jobs.is_heavy`) of both
-    lanes, and one Session per admitted browser built on its ``client.gui``/``client.scene``."""
+    lanes, and one Session per admitted browser built on its ``client.gui``/``client.scene``, kept under its
+    browser's key so that it comes back after a reload (keep.py); ``saved``: the server's named settings."""
     import itertools
 
     from ..session import Lanes, Session
@@ -272,8 +273,10 @@ def build_private(server, *, library, preset: str, speed: float, animation: bool
     from ..result_cache import POINT_CACHE_BYTES, SWEEP_CACHE_BYTES, ResultCache
     from ..worker import SolverWorker
     from .fair_queue import FairScheduler
+    from .keep import SessionKeeper, keep_sandbox
 
     counter = itertools.count(1)
+    keeper, releases = SessionKeeper(), {}  # client id -> release() of its key
 
     def executor(name: str):
         def make(on_event):
@@ -296,18 +299,36 @@ def build_private(server, *, library, preset: str, speed: float, animation: bool
         session = Session(gui=client.gui, scene=client.scene, atomic=client.atomic, library=library, preset=preset,
                           speed=speed, lanes_factory=lanes_factory, animation=animation, view=view,
                           flush=client.flush, present=present,
-                          mc_lane_factory=lambda on_event: heavy.lane(cid, "montecarlo", on_event))
+                          mc_lane_factory=lambda on_event: heavy.lane(cid, "montecarlo", on_event), saved=saved)
         session.on_pair_changed = lambda pair: fit(client, pair)
         session.on_reset_view = lambda who: fit(client, session.case.pair)
         if allow_upload is not None:  # the firewall's opt-in (dashboard/classroom/firewall.py)
             session.gear_form.add_upload(client.gui, allow_upload)
+        releases[cid] = keep_sandbox(keeper, client, session, restore=lambda kept: session.inbox.post(
+            _restored, session, kept))
         return session
 
     def drop(cid) -> None:
+        release = releases.pop(cid, None)
+        if release is not None:
+            release()
         points.drop_client(cid)
         sweeps.drop_client(cid)
         heavy.drop_client(cid)
 
     room = PrivateRoom(server, make_session, limiter=limiter, drop_client=drop, refuse_close_s=refuse_close_s)
     room.schedulers = (points, sweeps, heavy)
+    room.keeper = keeper
     return room
+
+
+RESTORED = "restored after a reload"
+
+
+def _restored(session, kept) -> None:
+    """A private sandbox's last (Case, Settings) from before its browser's reload (inbox thread)."""
+    from ..session_saved import reopen
+
+    reopen(session.library, session.state, session._use_case, *kept, RESTORED)
+    if session.saved is not None:
+        session.saved.panel.say(f"this browser's session was {RESTORED}")
