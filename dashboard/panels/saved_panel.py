@@ -1,4 +1,4 @@
-"""The "Saved settings" folder: a name box and Save, the server's list and Open, and one line saying what happened.
+"""The "Save and share" folder: a name box and Save, the server's list and Open, and one line saying what happened.
 
 User actions are reported as ``on_action("save" | "open", client)`` on viser's callback threads. Names in the
 list are clients' text: a dropdown shows its options as text (never markdown), and the note line escapes them.
@@ -8,7 +8,7 @@ from __future__ import annotations
 from ..plain_text import plain_html
 from ..saved_settings import NAME_FIELD, NAME_MAX_CHARS
 
-FOLDER = "Saved settings"
+FOLDER = "Save and share"
 NONE = "—"
 SAVE_LABEL, OPEN_LABEL, LIST_LABEL = "Save setting", "Open", "Saved settings"
 
