@@ -45,6 +45,22 @@ def read_dashboard_comments(text: str) -> dict:
     return out
 
 
+def read_view(text: str) -> dict:
+    """The ``#% dashboard.*`` values of a setting TOML, each checked as its widget checks it (InputError names
+    the field): what an uploaded setting brings besides its Case."""
+    from solver.validation import InputError
+
+    from .params import BY_KEY
+
+    view = read_dashboard_comments(text)
+    for key, value in view.items():
+        BY_KEY[key].validate(value)
+    start, stop = view.get("sweep_start"), view.get("sweep_stop")
+    if start is not None and stop is not None and stop <= start:
+        raise InputError(BY_KEY["sweep_stop"].field, f"must be above 'from' ({start:g}), got {stop:g}")
+    return view
+
+
 def figure_sections(figs: list[tuple[str, object]], *, heading: str = "h2") -> list[str]:
     """One HTML section a figure (plotly.js inlined in the first only, so the page opens offline)."""
     parts = []

@@ -267,14 +267,14 @@ class Session:
         self._use_case(base, name=name, speed=speed)
 
     def _use_case(self, base, label: str = "", *, name: str | None = None, speed: float | None = None,
-                  settings=None) -> None:
-        """A new base case (a preset, or an uploaded file: ``label``): its settings (or ``settings``, a
-        reopened setting), 3D gears and solves."""
+                  settings=None, view: dict | None = None) -> None:
+        """A new base case (a preset, or an uploaded file: ``label``, with its checked ``view``: speed, sweep):
+        its settings (or ``settings``, a reopened setting), 3D gears and solves."""
         st = self.state
         st.base_case = base
         st.settings = settings or settings_from_case(base, st.settings.preset if name is None else name,
                                                      self.controls.value("speed") if speed is None else speed,
-                                                     previous=st.settings)
+                                                     previous=st.settings).replace(**(view or {}))
         self.controls.show(st.settings, grade=matching_grade(base.pair, st.settings.tolerance_um))
         st.case = base
         self.refusals.lock_table_widgets()

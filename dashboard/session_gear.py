@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from solver.validation import InputError
 
+from .export import read_view
 from .gear_data import case_from_form, case_from_upload, form_key_of, geometry_checks, safe_name
 
 
@@ -67,6 +68,7 @@ class GearEditing:
         shown = safe_name(name)
         try:
             case = case_from_upload(name, content)
+            view = read_view(bytes(content).decode("utf-8"))  # an exported setting's speed and sweep
         except InputError as err:
             reason = str(err)
             key = form_key_of(err.field)
@@ -77,7 +79,7 @@ class GearEditing:
             self.show_checks(refused=reason)
             return
         self.label = f"uploaded: {shown}"
-        self._use_case(case, self.label)
+        self._use_case(case, self.label, view=view)
         self.status.set(input_error="")
 
     def _refuse(self, reason: str, key: str) -> None:

@@ -78,7 +78,7 @@ def test_a_private_page_survives_a_reload_and_a_named_setting_opens_in_another_b
             _text_input(page, "Setting name").press("Enter")
             page.get_by_role("button", name="Save setting").click()
             page.get_by_text("saved as 'lab 3: 345 N m'").wait_for()
-            page.get_by_role("button", name="Open", exact=True).scroll_into_view_if_needed()
+            page.get_by_text("saved as 'lab 3: 345 N m'").scroll_into_view_if_needed()
             page.wait_for_timeout(500)
             page.screenshot(path=str(tmp_path / "keep-state-1280.png"))
             # ... opened in another browser (its own profile: its own sandbox, at the preset)

@@ -249,3 +249,34 @@ def test_the_firewall_passes_a_short_storage_reply_only():
     for bad in (dict(ok, value="x" * 65), dict(ok, value=3), dict(ok, extra=1), dict(ok, request_uuid=None),
                 dict(ok, error="e" * 201)):
         assert _Gate._check_storage_reply(None, bad, 100) != ""
+
+
+def test_the_exported_setting_toml_uploaded_into_another_session_reopens_exactly():
+    from dashboard.panels.exports import ExportSnapshot, export_files
+
+    store, lanes = SavedSettings(), []
+    a, ga = _session(store, lanes)
+    b, gb = _session(store, lanes)
+    try:
+        ga.input("Torque (N m)").user_sets(432.0, FakeClient(1))
+        ga.input("Speed Ω").user_sets(1.37, FakeClient(1))
+        a.gear_form.widgets["gear.face_width_m"].user_sets(21.0, FakeClient(1))
+        assert a.inbox.wait_idle()
+        st = a.state
+        [(name, content)] = export_files("toml", ExportSnapshot(st.case, st.settings, None, [], []))
+        b.gear_form.on_upload(name, content, FakeClient(2))
+        assert b.inbox.wait_idle()
+        assert lanes[1].jobs[-1][2].spec == a.state.case  # the same Case is solved
+        assert b.state.settings.speed == 1.37 and b.state.settings == a.state.settings.replace(
+            preset=b.state.settings.preset)
+        n = len(lanes[1].jobs)
+        for old, new, why in (("speed = 1.37", "speed = 99", "Speed Ω must be <= 5"),
+                              ("sweep_points = 120", "sweep_points = [1]", "Sweep points"),
+                              ("sweep_stop = 2.5", "sweep_stop = 0.1", "Sweep to Ω must be above")):
+            text = content.decode().replace(f"#% dashboard.{old}", f"#% dashboard.{new}")
+            b.gear_form.on_upload("bad.toml", text.encode(), FakeClient(2))
+            assert b.inbox.wait_idle()
+            assert len(lanes[1].jobs) == n and why in b.status.line.get("input_error"), b.status.line.get("input_error")
+    finally:
+        a.close()
+        b.close()
