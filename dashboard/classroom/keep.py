@@ -95,8 +95,8 @@ def keep_sandbox(keeper: SessionKeeper, client, session, *, restore: Callable, r
     """Read the browser's key (on a thread of its own: the answer takes a round trip), restore its settings with
     ``restore(kept)`` and keep the sandbox's later settings under its key. Returns ``release()`` for the
     disconnect."""
-    held: dict = {}
-    done = threading.Event()
+    held = {"key": None, "gone": False}
+    lock = threading.Lock()
 
     def run() -> None:
         try:
@@ -104,8 +104,11 @@ def keep_sandbox(keeper: SessionKeeper, client, session, *, restore: Callable, r
         except (RuntimeError, TimeoutError):  # blocked storage, no answer, or the tab already left
             stored = None
         key, kept = keeper.claim(client.client_id, stored)
-        held["key"] = key
-        done.set()
+        with lock:
+            held["key"], gone = key, held["gone"]
+        if gone:  # it left while its browser was being asked
+            keeper.release(key, client.client_id)
+            return
         # from here on every accepted setting of this sandbox is kept under its key (the restore's too)
         session.on_settings = lambda settings: keeper.update(key, (session.state.case, settings))
         try:
@@ -119,6 +122,8 @@ def keep_sandbox(keeper: SessionKeeper, client, session, *, restore: Callable, r
     threading.Thread(target=run, name=f"keep-{client.client_id}", daemon=True).start()
 
     def release() -> None:
-        if done.wait(read_timeout_s + 1.0) and "key" in held:
-            keeper.release(held["key"], client.client_id)
+        with lock:
+            held["gone"], key = True, held["key"]
+        if key is not None:
+            keeper.release(key, client.client_id)
     return release
