@@ -153,34 +153,40 @@ def _session(store, lanes):
     return s, gui
 
 
-def test_a_setting_saved_in_one_session_is_listed_and_opened_exactly_in_another():
+@pytest.fixture
+def two_sessions():
+    """Two sessions on one list (a server's two private sandboxes); a at T = 432 N m, Ω = 1.37; b at the preset.
+    Their point lanes are lanes[0] and lanes[1]."""
     store, lanes = SavedSettings(), []
     a, ga = _session(store, lanes)
     b, gb = _session(store, lanes)
-    try:
-        ga.input("Torque (N m)").user_sets(432.0, FakeClient(1))
-        ga.input("Speed Ω").user_sets(1.37, FakeClient(1))
-        a.gear_form.widgets["pinion.relief.tip_magnitude_m"].user_sets(12.0, FakeClient(1))
-        assert a.inbox.wait_idle()
-        ga.input("Setting name").user_sets("relief 12 µm", FakeClient(1))
-        ga.input("Save setting").user_clicks(FakeClient(1))
-        assert a.inbox.wait_idle() and b.inbox.wait_idle()
-        assert "saved as 'relief 12 µm'" in a.saved.panel.note.content.replace("&#39;", "'")
-        assert gb.input("Saved settings").options == ("—", "relief 12 µm")
-        gb.input("Saved settings").user_sets("relief 12 µm", FakeClient(2))
-        gb.input("Open").user_clicks(FakeClient(2))
-        assert b.inbox.wait_idle()
-        assert b.state.case == a.state.case and b.state.settings == a.state.settings
-        assert lanes[1].jobs[-1][2].spec == a.state.case  # what b solves now is a's case
-        assert gb.input("Torque (N m)").value == 432.0 and gb.input("Speed Ω").value == 1.37
-        assert b.gear_form.widgets["pinion.relief.tip_magnitude_m"].value == pytest.approx(12.0)
-        assert "opened: relief 12 µm" in b.gear_edit.label
-        ga.input("Save setting").user_clicks(FakeClient(1))  # an empty name: refused, said in the note
-        assert a.inbox.wait_idle()
-        assert "Setting name is empty" in a.saved.panel.note.content
-    finally:
-        a.close()
-        b.close()
+    ga.input("Torque (N m)").user_sets(432.0, FakeClient(1))
+    ga.input("Speed Ω").user_sets(1.37, FakeClient(1))
+    yield a, ga, b, gb, lanes
+    a.close()
+    b.close()
+
+
+def test_a_setting_saved_in_one_session_is_listed_and_opened_exactly_in_another(two_sessions):
+    a, ga, b, gb, lanes = two_sessions
+    a.gear_form.widgets["pinion.relief.tip_magnitude_m"].user_sets(12.0, FakeClient(1))
+    assert a.inbox.wait_idle()
+    ga.input("Setting name").user_sets("relief 12 µm", FakeClient(1))
+    ga.input("Save setting").user_clicks(FakeClient(1))
+    assert a.inbox.wait_idle() and b.inbox.wait_idle()
+    assert "saved as 'relief 12 µm'" in a.saved.panel.note.content.replace("&#39;", "'")
+    assert gb.input("Saved settings").options == ("—", "relief 12 µm")
+    gb.input("Saved settings").user_sets("relief 12 µm", FakeClient(2))
+    gb.input("Open").user_clicks(FakeClient(2))
+    assert b.inbox.wait_idle()
+    assert b.state.case == a.state.case and b.state.settings == a.state.settings
+    assert lanes[1].jobs[-1][2].spec == a.state.case  # what b solves now is a's case
+    assert gb.input("Torque (N m)").value == 432.0 and gb.input("Speed Ω").value == 1.37
+    assert b.gear_form.widgets["pinion.relief.tip_magnitude_m"].value == pytest.approx(12.0)
+    assert "opened: relief 12 µm" in b.gear_edit.label
+    ga.input("Save setting").user_clicks(FakeClient(1))  # an empty name: refused, said in the note
+    assert a.inbox.wait_idle()
+    assert "Setting name is empty" in a.saved.panel.note.content
 
 
 def test_a_viewer_without_control_cannot_save():
@@ -251,32 +257,24 @@ def test_the_firewall_passes_a_short_storage_reply_only():
         assert _Gate._check_storage_reply(None, bad, 100) != ""
 
 
-def test_the_exported_setting_toml_uploaded_into_another_session_reopens_exactly():
+def test_the_exported_setting_toml_uploaded_into_another_session_reopens_exactly(two_sessions):
     from dashboard.panels.exports import ExportSnapshot, export_files
 
-    store, lanes = SavedSettings(), []
-    a, ga = _session(store, lanes)
-    b, gb = _session(store, lanes)
-    try:
-        ga.input("Torque (N m)").user_sets(432.0, FakeClient(1))
-        ga.input("Speed Ω").user_sets(1.37, FakeClient(1))
-        a.gear_form.widgets["gear.face_width_m"].user_sets(21.0, FakeClient(1))
-        assert a.inbox.wait_idle()
-        st = a.state
-        [(name, content)] = export_files("toml", ExportSnapshot(st.case, st.settings, None, [], []))
-        b.gear_form.on_upload(name, content, FakeClient(2))
+    a, ga, b, gb, lanes = two_sessions
+    a.gear_form.widgets["gear.face_width_m"].user_sets(21.0, FakeClient(1))
+    assert a.inbox.wait_idle()
+    st = a.state
+    [(name, content)] = export_files("toml", ExportSnapshot(st.case, st.settings, None, [], []))
+    b.gear_form.on_upload(name, content, FakeClient(2))
+    assert b.inbox.wait_idle()
+    assert lanes[1].jobs[-1][2].spec == a.state.case  # the same Case is solved
+    assert b.state.settings.speed == 1.37 and b.state.settings == a.state.settings.replace(
+        preset=b.state.settings.preset)
+    n = len(lanes[1].jobs)
+    for old, new, why in (("speed = 1.37", "speed = 99", "Speed Ω must be <= 5"),
+                          ("sweep_points = 120", "sweep_points = [1]", "Sweep points"),
+                          ("sweep_stop = 2.5", "sweep_stop = 0.1", "Sweep to Ω must be above")):
+        text = content.decode().replace(f"#% dashboard.{old}", f"#% dashboard.{new}")
+        b.gear_form.on_upload("bad.toml", text.encode(), FakeClient(2))
         assert b.inbox.wait_idle()
-        assert lanes[1].jobs[-1][2].spec == a.state.case  # the same Case is solved
-        assert b.state.settings.speed == 1.37 and b.state.settings == a.state.settings.replace(
-            preset=b.state.settings.preset)
-        n = len(lanes[1].jobs)
-        for old, new, why in (("speed = 1.37", "speed = 99", "Speed Ω must be <= 5"),
-                              ("sweep_points = 120", "sweep_points = [1]", "Sweep points"),
-                              ("sweep_stop = 2.5", "sweep_stop = 0.1", "Sweep to Ω must be above")):
-            text = content.decode().replace(f"#% dashboard.{old}", f"#% dashboard.{new}")
-            b.gear_form.on_upload("bad.toml", text.encode(), FakeClient(2))
-            assert b.inbox.wait_idle()
-            assert len(lanes[1].jobs) == n and why in b.status.line.get("input_error"), b.status.line.get("input_error")
-    finally:
-        a.close()
-        b.close()
+        assert len(lanes[1].jobs) == n and why in b.status.line.get("input_error"), b.status.line.get("input_error")
