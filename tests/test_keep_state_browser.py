@@ -95,6 +95,10 @@ def test_a_private_page_survives_a_reload_and_a_named_setting_opens_in_another_b
             _wait_slider(other, "Speed Ω", "1.234")
             other.get_by_text("opened 'lab 3: 345 N m'").wait_for()
             other.screenshot(path=str(tmp_path / "keep-state-opened-1280.png"))
+            other.set_viewport_size({"width": 1600, "height": 1000})
+            other.get_by_text("opened 'lab 3: 345 N m'").scroll_into_view_if_needed()
+            other.wait_for_timeout(500)
+            other.screenshot(path=str(tmp_path / "keep-state-opened-1600.png"))
             assert not server.log_errors(), server.log_errors()
         finally:
             a_ctx.close()
