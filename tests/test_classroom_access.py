@@ -69,6 +69,20 @@ def test_viewers_start_disabled_and_cannot_change_anything(room):
     assert not server.log_errors()
 
 
+def test_a_viewer_cannot_save_or_open_a_named_setting(room):
+    server, loop, (presenter, viewer, other), bare = room
+    for label in ("Setting name", "Save setting", "Saved settings", "Open"):  # shared inputs: disabled for viewers
+        assert loop.call(lambda label=label: viewer.find(label).props.get("disabled")) is True, label
+    for attacker in (viewer, bare):
+        loop.run(attacker.set_value(attacker.find("Setting name").uuid, "hijack"))
+        loop.run(attacker.click(attacker.find("Save setting").uuid))
+    time.sleep(1.5)
+    for c in (presenter, other):
+        assert _value(loop, c, "Setting name") == ""
+        assert tuple(loop.call(lambda c=c: c.find("Saved settings").props.get("options"))) == ("—",)
+    assert not server.log_errors()
+
+
 def test_wrong_key_then_presenter_controls_then_hands_over(room):
     server, loop, (presenter, viewer, other), bare = room
     loop.run(presenter.set_value(presenter.find("Presenter key").uuid, "wrong-key"))
