@@ -40,6 +40,7 @@ from .session_refusals import PICKER_FIELD, Refusals
 from .session_results import ResultViews
 from .session_section import SectionJobs
 from .session_review import DesignReview
+from .saved_settings import SavedSettings
 from .session_saved import SavedView
 from .settings import CUSTOM, case_from_settings, iso_tolerance_um, matching_grade, new_seed, settings_from_case
 from .state import Inbox, SessionState
@@ -70,6 +71,7 @@ class Session:
         flush: sends queued messages now (``server.flush``), so the time history travels alone.
         gears: the 3D view (tests pass a fake); a :class:`GearScene` on ``scene`` by default.
         present: start in presentation mode (dashboard/presentation.py).
+        saved: the server's named settings (dashboard/saved_settings.py); None: a list of this session's own.
     """
 
     def __init__(self, *, gui, scene, atomic, library: CaseLibrary, preset: str, speed: float, lanes_factory,
@@ -107,8 +109,8 @@ class Session:
                                   on_upload=lambda name, content, client: self._allowed(client) and self.inbox.post(
                                       self.gear_edit.upload, name, content))
         self.exports = ExportsPanel(gui, on_export=lambda kind, client: self.inbox.post(self._export, kind, client))
-        self.saved = SavedView(gui, store=saved, state=self.state, library=library, post=self.inbox.post,
-                               allowed=self._allowed, use_case=self._use_case) if saved is not None else None
+        self.saved = SavedView(gui, store=SavedSettings() if saved is None else saved, state=self.state,
+                               library=library, post=self.inbox.post, allowed=self._allowed, use_case=self._use_case)
         self.plots = PlotsPanel(gui, speed=settings.speed, on_goto_speed=self._user_goto_speed,
                                 on_section=self._user_section)
         self.presentation = Presentation(gui, self.plots, on=present, on_toggle=self._user_present)
@@ -268,8 +270,7 @@ class Session:
 
     def _use_case(self, base, label: str = "", *, name: str | None = None, speed: float | None = None,
                   settings=None, view: dict | None = None) -> None:
-        """A new base case (a preset, or an uploaded file: ``label``, with its checked ``view``: speed, sweep):
-        its settings (or ``settings``, a reopened setting), 3D gears and solves."""
+        """A new base case (a preset; an upload: ``label``, its ``view``; reopened ``settings``): 3D gears, solves."""
         st = self.state
         st.base_case = base
         st.settings = settings or settings_from_case(base, st.settings.preset if name is None else name,
@@ -407,8 +408,7 @@ class Session:
             self._warmup.cancel()
         self.gears.stop()
         self.review.close()
-        if self.saved is not None:
-            self.saved.close()
+        self.saved.close()
         if self._sweep_timer is not None:
             self._sweep_timer.cancel()
         self.inbox.close()

@@ -330,5 +330,4 @@ def _restored(session, kept) -> None:
     from ..session_saved import reopen
 
     reopen(session.library, session.state, session._use_case, *kept, RESTORED)
-    if session.saved is not None:
-        session.saved.panel.say(f"this browser's session was {RESTORED}")
+    session.saved.panel.say(f"this browser's session was {RESTORED}")
