@@ -79,6 +79,34 @@ def test_an_edited_pair_reopens_exactly_with_the_saved_case_as_its_base(base):
     assert not is_preset and case_from_settings(b, shown) == case and shown == s
 
 
+def test_every_preset_and_error_choice_reopens_exactly_from_the_preset_and_from_the_case_alone():
+    import itertools
+
+    from dashboard.params import ERROR_SOURCES
+
+    lib, checked = CaseLibrary(), 0
+    for name in lib.names():
+        preset = lib.load(name)
+        s0 = settings_from_case(preset, name, 1.1).replace(torque_Nm=333.0)
+        for on, source, smooth, tol in itertools.product((True, False), ERROR_SOURCES.values(), (False, True),
+                                                         (None, (9.9, 12.1))):
+            s = s0.replace(errors_enabled=on, error_source=source, smoothing=smooth, **(
+                {"tolerance_um": tol} if tol else {}))
+            try:
+                case = case_from_settings(preset, s)
+            except InputError:  # the paper table chosen for a preset that has none
+                continue
+            got_case, got = open_entry(entry_of("x", case, s))
+            assert (got_case, got) == (case, s)
+            b, shown, is_preset = reopen_base(lib, got_case, got, name)
+            assert is_preset and shown == s and case_from_settings(b, shown) == case
+            # a list file from another server: the preset is unknown here, the Case alone is the base
+            b, shown, is_preset = reopen_base(lib, got_case, got.replace(preset="elsewhere"), name)
+            assert not is_preset and shown.preset == name and case_from_settings(b, shown) == case
+            checked += 1
+    assert checked > 100
+
+
 def test_taken_names_a_full_list_and_a_huge_entry_are_refused(base):
     store = SavedSettings(max_entries=3)
     s = settings_from_case(base, PRESET, 1.0)
