@@ -8,6 +8,7 @@
 """
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import pytest
@@ -67,10 +68,13 @@ def test_a_private_page_survives_a_reload_and_a_named_setting_opens_in_another_b
             _wait_slider(page, "Torque (N m)", "345")
             _wait_slider(page, "Speed Ω", "1.234")
             page.wait_for_function("() => document.body.innerText.includes('Ω = 1.234')")
+            t0 = time.monotonic()
             page.reload()
             page.locator("label", has_text="Torque (N m)").wait_for()
+            t1 = time.monotonic()
             _wait_slider(page, "Torque (N m)", "345")
             _wait_slider(page, "Speed Ω", "1.234")
+            print(f"reload: controls shown after {t1 - t0:.2f} s, the kept values after {time.monotonic() - t0:.2f} s")
             page.get_by_text("this browser's session was restored after a reload").wait_for(state="attached")
             # a named setting, saved here ...
             page.get_by_text("Save and share", exact=True).click()  # the folder, collapsed at start

@@ -91,39 +91,54 @@ class SessionKeeper:
             return len(self._kept)
 
 
-def keep_sandbox(keeper: SessionKeeper, client, session, *, restore: Callable, read_timeout_s: float = READ_TIMEOUT_S):
-    """Read the browser's key (on a thread of its own: the answer takes a round trip), restore its settings with
-    ``restore(kept)`` and keep the sandbox's later settings under its key. Returns ``release()`` for the
-    disconnect."""
-    held = {"key": None, "gone": False}
-    lock = threading.Lock()
+class SandboxKeep:
+    """One private sandbox's key. Built *before* the sandbox: the read of the browser's key is sent at once, so
+    the page answers it before the sandbox's GUI and first plots reach it (asked after them, the answer waited
+    behind their rendering: 14 s at a load of 4 on 2 cores). ``attach(session, restore)`` once the sandbox is
+    built: the key is claimed, written back, its settings restored with ``restore(kept)``, and the sandbox's later
+    settings kept under it. ``release()`` on the disconnect."""
 
-    def run() -> None:
+    def __init__(self, keeper: SessionKeeper, client, *, read_timeout_s: float = READ_TIMEOUT_S,
+                 build_timeout_s: float = 120.0):
+        self.keeper, self.client = keeper, client
+        self._read_timeout_s, self._build_timeout_s = read_timeout_s, build_timeout_s
+        self._lock = threading.Lock()
+        self._attached = threading.Event()
+        self._session, self._restore = None, None
+        self.key, self._gone = None, False
+        threading.Thread(target=self._run, name=f"keep-{client.client_id}", daemon=True).start()
+
+    def attach(self, session, restore: Callable) -> None:
+        self._session, self._restore = session, restore
+        self._attached.set()
+
+    def _run(self) -> None:
+        client = self.client
         try:
-            stored = client.local_storage.get_item(KEY_NAME, timeout=read_timeout_s)
+            stored = client.local_storage.get_item(KEY_NAME, timeout=self._read_timeout_s)
         except (RuntimeError, TimeoutError):  # blocked storage, no answer, or the tab already left
             stored = None
-        key, kept = keeper.claim(client.client_id, stored)
-        with lock:
-            held["key"], gone = key, held["gone"]
-        if gone:  # it left while its browser was being asked
-            keeper.release(key, client.client_id)
+        if not self._attached.wait(self._build_timeout_s):  # the sandbox was never built
             return
+        key, kept = self.keeper.claim(client.client_id, stored)
+        with self._lock:
+            self.key, gone = key, self._gone
+        if gone:  # it left while its browser was being asked
+            self.keeper.release(key, client.client_id)
+            return
+        session = self._session
         # from here on every accepted setting of this sandbox is kept under its key (the restore's too)
-        session.on_settings = lambda settings: keeper.update(key, (session.state.case, settings))
+        session.on_settings = lambda settings: self.keeper.update(key, (session.state.case, settings))
         try:
             client.local_storage.set_item(KEY_NAME, key)
             client.flush()
         except Exception:  # the tab left in between: nothing to tell it
             pass
         if kept is not None:
-            restore(kept)
+            self._restore(kept)
 
-    threading.Thread(target=run, name=f"keep-{client.client_id}", daemon=True).start()
-
-    def release() -> None:
-        with lock:
-            held["gone"], key = True, held["key"]
+    def release(self) -> None:
+        with self._lock:
+            self._gone, key = True, self.key
         if key is not None:
-            keeper.release(key, client.client_id)
-    return release
+            self.keeper.release(key, self.client.client_id)

@@ -273,7 +273,7 @@ def build_private(server, *, library, preset: str, speed: float, animation: bool
     from ..result_cache import POINT_CACHE_BYTES, SWEEP_CACHE_BYTES, ResultCache
     from ..worker import SolverWorker
     from .fair_queue import FairScheduler
-    from .keep import SessionKeeper, keep_sandbox
+    from .keep import SandboxKeep, SessionKeeper
 
     counter = itertools.count(1)
     keeper, releases = SessionKeeper(), {}  # client id -> release() of its key
@@ -292,6 +292,7 @@ def build_private(server, *, library, preset: str, speed: float, animation: bool
 
     def make_session(client):
         cid = client.client_id
+        keep = SandboxKeep(keeper, client)  # asks the browser for its key now, while the sandbox is built
 
         def lanes_factory(on_point, on_sweep):
             return Lanes(points.lane(cid, "point", on_point, cache=point_cache, heavy=(heavy, is_heavy)),
@@ -304,8 +305,8 @@ def build_private(server, *, library, preset: str, speed: float, animation: bool
         session.on_reset_view = lambda who: fit(client, session.case.pair)
         if allow_upload is not None:  # the firewall's opt-in (dashboard/classroom/firewall.py)
             session.gear_form.add_upload(client.gui, allow_upload)
-        releases[cid] = keep_sandbox(keeper, client, session, restore=lambda kept: session.inbox.post(
-            _restored, session, kept))
+        keep.attach(session, restore=lambda kept: session.inbox.post(_restored, session, kept))
+        releases[cid] = keep.release
         return session
 
     def drop(cid) -> None:
