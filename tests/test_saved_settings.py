@@ -2,6 +2,7 @@
 bad names and files, the exact round trip (preset changes and an edited pair), two sessions sharing one list,
 and the keeper's keys (LRU, age, a second tab, what a browser may answer)."""
 import json
+import time
 
 import pytest
 
@@ -306,3 +307,48 @@ def test_the_exported_setting_toml_uploaded_into_another_session_reopens_exactly
         b.gear_form.on_upload("bad.toml", text.encode(), FakeClient(2))
         assert b.inbox.wait_idle()
         assert len(lanes[1].jobs) == n and why in b.status.line.get("input_error"), b.status.line.get("input_error")
+
+
+class _Storage:
+    def __init__(self, value=None, fail=None):
+        self.value, self.fail, self.written = value, fail, []
+
+    def get_item(self, key, timeout=None):
+        if self.fail:
+            raise self.fail
+        return self.value
+
+    def set_item(self, key, value):
+        self.written.append((key, value))
+
+
+def _sandbox(keeper, cid, storage):
+    from types import SimpleNamespace
+
+    from dashboard.classroom.keep import SandboxKeep
+
+    client = SimpleNamespace(client_id=cid, local_storage=storage, flush=lambda: None)
+    keep = SandboxKeep(keeper, client)
+    session = SimpleNamespace(on_settings=None, state=SimpleNamespace(case="case"))
+    restored = []
+    keep.attach(session, restore=restored.append)
+    for _ in range(200):
+        if storage.written:  # the key is written back once claimed (and the restore, if any, done)
+            break
+        time.sleep(0.01)
+    return keep, session, restored
+
+
+def test_a_sandbox_writes_its_key_keeps_its_settings_and_a_reload_restores_them():
+    from dashboard.classroom.keep import KEY_NAME
+
+    keeper = SessionKeeper()
+    first, session, restored = _sandbox(keeper, 1, _Storage(None))
+    [(name, key)] = first.client.local_storage.written
+    assert name == KEY_NAME and restored == []
+    session.on_settings("settings")  # what the session calls after each accepted change
+    first.release()
+    again, _, restored = _sandbox(keeper, 2, _Storage(key))
+    assert again.client.local_storage.written == [(KEY_NAME, key)] and restored == [("case", "settings")]
+    blocked, _, restored = _sandbox(keeper, 3, _Storage(fail=RuntimeError("SecurityError")))
+    assert restored == [] and blocked.key not in (None, key)
