@@ -2,7 +2,6 @@
 bad names and files, the exact round trip (preset changes and an edited pair), two sessions sharing one list,
 and the keeper's keys (LRU, age, a second tab, what a browser may answer)."""
 import json
-import time
 
 import pytest
 
@@ -332,10 +331,7 @@ def _sandbox(keeper, cid, storage):
     session = SimpleNamespace(on_settings=None, state=SimpleNamespace(case="case"))
     restored = []
     keep.attach(session, restore=restored.append)
-    for _ in range(200):
-        if storage.written:  # the key is written back once claimed (and the restore, if any, done)
-            break
-        time.sleep(0.01)
+    keep.thread.join(10)
     return keep, session, restored
 
 

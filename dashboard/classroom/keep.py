@@ -106,7 +106,8 @@ class SandboxKeep:
         self._attached = threading.Event()
         self._session, self._restore = None, None
         self.key, self._gone = None, False
-        threading.Thread(target=self._run, name=f"keep-{client.client_id}", daemon=True).start()
+        self.thread = threading.Thread(target=self._run, name=f"keep-{client.client_id}", daemon=True)
+        self.thread.start()
 
     def attach(self, session, restore: Callable) -> None:
         self._session, self._restore = session, restore
