@@ -2,7 +2,8 @@
 
 Design (viser 1.1.1, no monkeypatching): viser exposes no cookie, URL or other per-browser identity to the server,
 but its public ``client.local_storage`` reads and writes the page's localStorage (per browser profile and origin,
-kept across reloads and restarts of the browser). Each sandbox, once built, reads ``KEY_NAME`` there:
+kept across reloads and restarts of the browser). Each sandbox reads ``KEY_NAME`` there (asked as the sandbox is
+being built, applied once it is built):
 
 * a key this server knows and no open sandbox holds: the sandbox takes that key and its last settings (Case and
   Settings) are applied, so a reload comes back where it was, without typing anything;
