@@ -198,3 +198,38 @@ def test_server_starts_with_defaults_and_says_why(tmp_path, kind, why):
     finally:
         loop.close()
         server.stop()
+
+
+@pytest.mark.timeout(300)
+def test_named_settings_are_kept_beside_the_state_file_across_a_restart(tmp_path):
+    state = tmp_path / "room.json"
+    listed = tmp_path / "room.saved-settings.json"
+    server = bench_load.Server("--no-animation", "--state-file", str(state))
+    loop = vc.Loop()
+    try:
+        (c,) = vc.connect_many(loop, server.url, 1)
+        loop.run(c.set_value(c.find("Torque (N m)").uuid, 333.0))
+        loop.run(c.set_value(c.find("Setting name").uuid, "lecture A"))
+        loop.run(c.click(c.find("Save setting").uuid))
+        assert loop.wait(lambda: listed.is_file() and "lecture A" in listed.read_text(), 30)
+        assert "torque_Nm = 333.0" in json.loads(listed.read_text())["saved_settings"][0]["setting_toml"]
+    finally:
+        loop.close()
+        server.stop()
+    server = bench_load.Server("--no-animation", "--state-file", str(state))
+    loop = vc.Loop()
+    try:
+        (c,) = vc.connect_many(loop, server.url, 1)
+        assert tuple(c.find("Saved settings").props.get("options")) == ("—", "lecture A")
+        assert not server.log_errors(), server.log_errors()
+    finally:
+        loop.close()
+        server.stop()
+    listed.write_text("{broken")  # a bad list file: named in one line, left as it is
+    server = bench_load.Server("--no-animation", "--state-file", str(state))
+    try:
+        warnings = [ln for ln in server.log_text().splitlines() if "saved settings file" in ln]
+        assert len(warnings) == 1 and "not UTF-8 JSON" in warnings[0] and "left as it is" in warnings[0]
+        assert listed.read_text() == "{broken"
+    finally:
+        server.stop()
