@@ -5,8 +5,8 @@ list are clients' text: a dropdown shows its options as text (never markdown), a
 """
 from __future__ import annotations
 
-from ..plain_text import plain_html
 from ..saved_settings import NAME_FIELD, NAME_MAX_CHARS
+from .section import note_line
 
 FOLDER = "Save and share"
 NONE = "—"
@@ -23,7 +23,7 @@ class SavedPanel:
             self.choice = gui.add_dropdown(LIST_LABEL, (NONE,), initial_value=NONE,
                                            hint="settings saved on this server, the oldest first")
             self.open = gui.add_button(OPEN_LABEL, hint="load the chosen setting (it replaces the current one)")
-            self.note = gui.add_html(_line(hint))
+            self.note = gui.add_html(note_line(hint))
         self.save.on_click(lambda event: on_action("save", event.client) if event.client else None)
         self.open.on_click(lambda event: on_action("open", event.client) if event.client else None)
 
@@ -35,12 +35,7 @@ class SavedPanel:
             self.choice.value = NONE
 
     def say(self, text: str, *, refused: bool = False) -> None:
-        content = _line(text, refused)
+        content = note_line(text, refused)
         if self.note.content != content:
             self.note.content = content
 
-
-def _line(text: str, refused: bool = False) -> str:
-    color = "#b3261e" if refused else "#444"
-    return (f'<div style="min-height:1.3em;font-size:0.8em;color:{color}">'
-            f'{plain_html(text, 300) or "&nbsp;"}</div>')

@@ -19,7 +19,7 @@ class SectionControls:
         self.run = gui.add_button(RUN_LABEL, hint="the attractor sampled once a mesh period from the point solve's "
                                                   "final state, as the paper's Figs. 9-10; runs beside the sweeps")
         self.cancel = gui.add_button(CANCEL_LABEL, disabled=True)
-        self.note = gui.add_html(_line(""))
+        self.note = gui.add_html(note_line(""))
 
         @self.run.on_click
         def _(event) -> None:
@@ -33,7 +33,7 @@ class SectionControls:
 
     def show(self, text: str, *, running: bool, refused: bool = False) -> None:
         """The line under the buttons; ``running`` enables Cancel."""
-        content = _line(text, refused)
+        content = note_line(text, refused)
         if self.note.content != content:
             self.note.content = content
         if self.cancel.disabled == running:
@@ -43,7 +43,8 @@ class SectionControls:
         return [self.run, self.cancel]
 
 
-def _line(text: str, refused: bool = False) -> str:
+def note_line(text: str, refused: bool = False) -> str:
+    """One fixed line of plain text under a control (red when ``refused``), escaped."""
     color = "#b3261e" if refused else "#444"
     return (f'<div style="min-height:1.3em;font-size:0.85em;color:{color}">'
             f'{plain_html(text, 300) or "&nbsp;"}</div>')
