@@ -38,4 +38,3 @@ class SavedPanel:
         content = note_line(text, refused)
         if self.note.content != content:
             self.note.content = content
-
