@@ -42,6 +42,8 @@ from .session_section import SectionJobs
 from .panels.map_panel import MapPanel
 from .session_map import OperatingMapView
 from .session_review import DesignReview
+from .saved_settings import SavedSettings
+from .session_saved import SavedView
 from .settings import CUSTOM, case_from_settings, iso_tolerance_um, matching_grade, new_seed, settings_from_case
 from .state import Inbox, SessionState
 from .warmup_status import WarmupStatus
@@ -71,11 +73,12 @@ class Session:
         flush: sends queued messages now (``server.flush``), so the time history travels alone.
         gears: the 3D view (tests pass a fake); a :class:`GearScene` on ``scene`` by default.
         present: start in presentation mode (dashboard/presentation.py).
+        saved: the server's named settings (dashboard/saved_settings.py); None: a list of this session's own.
     """
 
     def __init__(self, *, gui, scene, atomic, library: CaseLibrary, preset: str, speed: float, lanes_factory,
                  animation: bool = True, view: dict | None = None, flush=None, gears=None, present: bool = False,
-                 mc_lane_factory=None, map_lane_factory=None):
+                 mc_lane_factory=None, map_lane_factory=None, saved=None):
         self.library = library
         self.may_control = None  # set by the shared room when a presenter key guards the controls
         self.on_settings = None  # set when a state file keeps the settings
@@ -108,6 +111,8 @@ class Session:
                                   on_upload=lambda name, content, client: self._allowed(client) and self.inbox.post(
                                       self.gear_edit.upload, name, content))
         self.exports = ExportsPanel(gui, on_export=lambda kind, client: self.inbox.post(self._export, kind, client))
+        self.saved = SavedView(gui, store=SavedSettings() if saved is None else saved, state=self.state,
+                               library=library, post=self.inbox.post, allowed=self._allowed, use_case=self._use_case)
         self.plots = PlotsPanel(gui, speed=settings.speed, on_goto_speed=self._user_goto_speed,
                                 on_section=self._user_section)
         self.presentation = Presentation(gui, self.plots, on=present, on_toggle=self._user_present)
@@ -270,13 +275,14 @@ class Session:
             return
         self._use_case(base, name=name, speed=speed)
 
-    def _use_case(self, base, label: str = "", *, name: str | None = None, speed: float | None = None) -> None:
-        """A new base case (a preset, or an uploaded file: ``label``): its settings, 3D gears and solves."""
+    def _use_case(self, base, label: str = "", *, name: str | None = None, speed: float | None = None,
+                  settings=None, view: dict | None = None) -> None:
+        """A new base case (a preset; an upload: ``label``, its ``view``; reopened ``settings``): 3D gears, solves."""
         st = self.state
         st.base_case = base
-        st.settings = settings_from_case(base, st.settings.preset if name is None else name,
-                                         self.controls.value("speed") if speed is None else speed,
-                                         previous=st.settings)
+        st.settings = settings or settings_from_case(base, st.settings.preset if name is None else name,
+                                                     self.controls.value("speed") if speed is None else speed,
+                                                     previous=st.settings).replace(**(view or {}))
         self.controls.show(st.settings, grade=matching_grade(base.pair, st.settings.tolerance_um))
         st.case = base
         self.refusals.lock_table_widgets()
@@ -284,8 +290,8 @@ class Session:
         self.gears.set_pair(base.pair)
         if self.on_pair_changed is not None:
             self.on_pair_changed(base.pair)
-        if name is not None:
-            self.gear_edit.label = ""
+        if name is not None or settings is not None:
+            self.gear_edit.label = label
         self.gear_edit.preset_loaded()
         st.sweep_runs = []
         self.results.refresh_info()
@@ -417,6 +423,7 @@ class Session:
         self.gears.stop()
         self.review.close()
         self.operating_map.close()
+        self.saved.close()
         if self._sweep_timer is not None:
             self._sweep_timer.cancel()
         self.inbox.close()

@@ -11,6 +11,7 @@ from __future__ import annotations
 from solver.validation import InputError
 
 from .settings import check_fits_the_dashboard
+from .export import read_view
 from .gear_data import case_from_form, case_from_upload, form_key_of, geometry_checks, safe_name
 from .materials import MATERIALS, checked_density, disc_inertia_kg_m2
 from .panels.gear_form import DENSITY, GEARS, INERTIA_FROM_DENSITY, MATERIAL
@@ -120,6 +121,7 @@ class GearEditing:
         try:
             case = case_from_upload(name, content)
             check_fits_the_dashboard(case)  # e.g. 5000 N m: refused with the range, never clipped by the slider
+            view = read_view(bytes(content).decode("utf-8"))  # an exported setting's speed and sweep
         except InputError as err:
             reason = str(err)
             key = form_key_of(err.field)
@@ -130,7 +132,7 @@ class GearEditing:
             self.show_checks(refused=reason)
             return
         self.label = f"uploaded: {shown}"
-        self._use_case(case, self.label)
+        self._use_case(case, self.label, view=view)
         self.status.set(input_error="")
 
     def _refuse(self, reason: str, key: str) -> None:
