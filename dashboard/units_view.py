@@ -106,20 +106,35 @@ def add_ghost(fig, ghost, *, legend: str):
         if "marker" in g:
             g["marker"] = {**{k: v for k, v in g["marker"].items() if k in ("size", "symbol")}, "color": GHOST}
         traces.append(g)
+    margin = out.layout.setdefault("margin", {})
+    margin["t"] = margin.get("t", 47) + 34  # two more rows at the top: the two names
+    if out.layout.get("legend", {}).get("entrywidthmode") == "fraction":
+        # a legend in columns (the speed diagrams) gives each entry half the width: the two long names would run
+        # into the next column, so they go under the title, one line each, and the ghost's entry is short
+        for g in traces:
+            g["name"] = "baseline (grey dots)"
+        out.data = traces + out.data
+        # the legend's own title, above its entries and as wide as the legend
+        out.layout["legend"]["title"] = dict(text="<br>".join([plotly_text(base_name, TITLE_LINE_CHARS),
+                                                              plotly_text(now_name, TITLE_LINE_CHARS)]),
+                                             side="top", font=dict(size=10))
+        return out
     # an entry without data for "now" (the live traces keep their own names), after the baseline's
     now = {"type": "scatter", "x": [None], "y": [None], "mode": "lines", "name": plotly_text(now_name),
            "line": {"color": "#1f5fa8", "width": 2}, "legendrank": 2, "hoverinfo": "skip"}
     out.data = traces + [now] + out.data
-    # the two long entries take a legend row each (the legend sits between the title and the plot)
-    margin = out.layout.setdefault("margin", {})
-    margin["t"] = margin.get("t", 47) + 34
     return out
+
+
+TITLE_LINE_CHARS = 80  # a name above a diagram's legend: what a ~440 px plot shows at 10 px
 
 
 def plotly_text(text: str, max_chars: int = 160) -> str:
     """A user's text inside a plotly string: plotly renders a subset of HTML tags and entities, so the characters
-    that could start one are replaced by look-alikes (the HTML export embeds the figure JSON in a script too)."""
-    s = " ".join(str(text).split())[:max_chars]
+    that could start one are replaced by look-alikes (the HTML export embeds the figure JSON in a script too).
+    Longer than ``max_chars``: cut, with an ellipsis."""
+    s = " ".join(str(text).split())
+    s = s if len(s) <= max_chars else s[:max_chars - 1] + "…"
     return s.replace("&", "＆").replace("<", "‹").replace(">", "›")
 
 

@@ -82,6 +82,24 @@ def test_ghost_and_names_are_inert_text():
     assert "fill" not in out.data[0] and len(fig.data) == 1
 
 
+def test_a_legend_in_columns_names_both_under_the_title():
+    """The speed diagrams' legend has two columns: the long names go under the title (one line each, cut to fit),
+    never into the next column; the ghost keeps a short entry."""
+    fig, ghost = Fig(), Fig()
+    fig.add_trace({"type": "scatter", "x": [1, 2], "y": [1, 2], "name": "forward (max, min)"})
+    ghost.add_trace({"type": "scatter", "x": [1, 2], "y": [2, 3], "name": "forward (max, min)"})
+    fig.update_layout(title=dict(text="Amplitude–frequency"), legend=dict(entrywidth=0.46, entrywidthmode="fraction"))
+    long_now = "now: cnh-28-43, tip relief 4/18 µm, 470 N m (edited in the browser) and a very long tail <b>"
+    out = units_view.add_ghost(fig, ghost, legend=f"baseline: cnh-28-43 <i> · {long_now}")
+    assert [tr["name"] for tr in out.data] == ["baseline (grey dots)", "forward (max, min)"]
+    assert out.layout["title"]["text"] == "Amplitude–frequency"
+    assert out.layout["legend"]["title"]["side"] == "top"
+    base, now = out.layout["legend"]["title"]["text"].split("<br>")
+    assert base == "baseline: cnh-28-43 ‹i›"
+    assert now.startswith("now: cnh-28-43, tip relief 4/18 µm") and now.endswith("…")
+    assert len(now) == units_view.TITLE_LINE_CHARS and "<b>" not in now
+
+
 def test_key_numbers_difference_and_variants_bound():
     assert difference_pct(200.0, 210.0) == pytest.approx(5.0)
     assert math.isnan(difference_pct(0.0, 1.0)) and math.isnan(difference_pct(float("nan"), 1.0))
