@@ -4,6 +4,9 @@ the heat map of each quantity and direction with the hysteresis outline, and the
 import html
 import json
 import re
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +18,10 @@ from dashboard.session import Lanes, Session
 from fake_gui import FakeClient, FakeGears, FakeGui, FakeLane
 from solver.analysis.operating_map import REGIMES
 from solver.case_io import load_case
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+import bench_load as bl  # noqa: E402
+import viser_client as vc  # noqa: E402
 
 
 @pytest.fixture
@@ -117,3 +124,23 @@ def test_every_quantity_draws_and_unbounded_cells_are_not_data():
     assert fig["data"][0]["z"][0][0] is None
     marks = [t for t in fig["data"] if t.get("name") == "unbounded: not data"]
     assert marks and marks[0]["x"] == [0.8] and marks[0]["y"] == [50.0]
+
+
+def test_private_mode_map_over_the_wire():
+    """A private sandbox's Compute map runs in the fair queue's heavy lane (a real server, a raw client)."""
+    server = bl.Server("--mode", "private", "--no-animation")
+    loop = vc.Loop()
+    try:
+        c = loop.run(vc.RawClient(server.url).connect())
+        loop.run(c.replay_done.wait(), timeout=60)
+        bl.wait_first_plot(loop, [c])
+        loop.run(c.set_value(c.find("Map torques").uuid, 3))
+        loop.run(c.set_value(c.find("Map speeds").uuid, 12))
+        time.sleep(0.5)  # both values applied before the click
+        n = loop.call(lambda: len(c.plot_updates))
+        loop.run(c.click(c.find("Compute map").uuid))
+        assert loop.wait(lambda: any(t.startswith("Operating map, forward") for _, _, t in c.plot_updates[n:]), 120)
+        assert not server.log_errors()
+    finally:
+        loop.close()
+        server.stop()
