@@ -132,3 +132,24 @@ def monte_carlo_bands(stats, speed_axis=None, *, axis_title: str = "Ω = ω_m/ω
                       yaxis2=dict(overlaying="y", side="right", range=[0, 1.02], title=dict(text="probability")),
                       margin=dict(r=52))
     return fig
+
+
+def maxima_histogram(stats) -> Fig:
+    """The distribution of the maxima: each realisation's max x̄ over every speed and direction (the Monte Carlo's
+    ``histogram_counts`` over ``histogram_edges``), with its median; a realisation that diverged is not counted."""
+    edges = np.asarray(stats.histogram_edges, float)
+    counts = np.asarray(stats.histogram_counts, float)
+    maxima = np.asarray(stats.maxima, float)
+    finite = maxima[np.isfinite(maxima)]
+    fig = Fig()
+    _layout(fig, title=f"Distribution of the maxima ({finite.size} of {maxima.size} realisations)",
+            xaxis="max x̄ over the speeds and directions (×2b)", yaxis="realisations")
+    if edges.size >= 2:
+        fig.add_trace({"type": "bar", "x": 0.5 * (edges[1:] + edges[:-1]), "y": counts, "width": np.diff(edges),
+                       "name": "realisations", "marker": {"color": FORWARD, "opacity": 0.75}})
+    if finite.size:
+        med = float(np.median(finite))
+        fig.line(med, axis="x", color=BACKWARD, dash="dash", width=2.0)
+        fig.add_annotation(text=f"median {med:.3f}", x=med, y=1.0, yref="paper", xanchor="left", yanchor="top",
+                           showarrow=False, font=dict(size=10))
+    return fig

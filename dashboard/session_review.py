@@ -22,7 +22,7 @@ from . import units_view
 from .export_gate import GATE
 from .engineer_views import EngineerViews
 from .baseline import NO_NAME, Snapshot, Variants, bounded_name, comparison_rows, describe
-from .figures_engineering import monte_carlo_bands, stiffness_ste
+from .figures_engineering import maxima_histogram, monte_carlo_bands, stiffness_ste
 from .panels.review_panel import NO_BASELINE
 from .review_jobs import DAMPING_FORCE, MonteCarloRequest
 from .review_report import review_html
@@ -257,6 +257,7 @@ class DesignReview:
         if self._mc_stats is None:
             return
         self.plots.show(self.panel.mc, self.decorate("mc", monte_carlo_bands(self._mc_stats)))
+        self.plots.show(self.panel.mc_maxima, maxima_histogram(self._mc_stats))
 
     # --- the report ---
     def report(self, client) -> None:
@@ -266,7 +267,8 @@ class DesignReview:
         figures.append(("Stiffness / STE", self.panel.stiffness.figure))
         figures += self.views.figures()
         if self._mc_stats is not None:
-            figures.append(("Monte Carlo", self.panel.mc.figure))
+            figures += [("Monte Carlo", self.panel.mc.figure),
+                        ("Distribution of the maxima", self.panel.mc_maxima.figure)]
         notes = str(self.panel.notes.value or "")
         rows, legend, name = comparison_rows(base, now), self.legend(), self.state.case.name
 

@@ -6,6 +6,7 @@ The point results are real (dashboard.review_jobs.point run in this process), an
 import html
 import re
 
+import numpy as np
 import pytest
 
 from dashboard.case_library import CaseLibrary
@@ -186,6 +187,10 @@ def test_monte_carlo_runs_on_its_own_lane_with_progress_and_is_drawn(session):
     assert "Monte Carlo: done" in text(s.review_panel.mc_status)
     fig = s.review_panel.mc.figure
     assert {tr["name"] for tr in fig.data} >= {"median", "5–95 %", "P(contact loss)"}
+    hist = s.review_panel.mc_maxima.figure.to_dict()  # the distribution of the maxima: one count per realisation
+    bars = hist["data"][0]
+    assert bars["type"] == "bar" and float(np.sum(bars["y"])) == np.isfinite(stats.maxima).sum() == 4
+    assert "4 of 4 realisations" in hist["layout"]["title"]["text"]
     s.review_panel.mc_cancel.user_clicks(FakeClient())
     assert s.inbox.wait_idle()
     assert lane.cancels == 1 and "cancelled" in text(s.review_panel.mc_status)

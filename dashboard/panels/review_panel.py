@@ -59,6 +59,8 @@ class ReviewPanel:
         with plots.sweep_panel.add_tab("Monte Carlo"):
             self.mc = gui.add_plotly(F.empty("Monte Carlo", "press Run Monte Carlo (Monte Carlo folder)"),
                                      aspect=0.62, config=_PLOT_CONFIG)
+            self.mc_maxima = gui.add_plotly(F.empty("Distribution of the maxima", "after a Monte Carlo run"),
+                                            aspect=0.5, config=_PLOT_CONFIG)
         for kind, h in (("units", self.units), ("grade", self.grade), ("baseline", self.baseline)):
             h.on_update(lambda event, kind=kind: on_action(kind, event.client) if event.client else None)
         for kind, h in (("pin", self.pin), ("mc_run", self.mc_run), ("mc_cancel", self.mc_cancel),
