@@ -126,6 +126,7 @@ def test_every_quantity_draws_and_unbounded_cells_are_not_data():
     assert marks and marks[0]["x"] == [0.8] and marks[0]["y"] == [50.0]
 
 
+@pytest.mark.slow  # 17 s with a real server: the default suite is near its 10 minutes (9 min 18 s at 53cfbcd)
 def test_private_mode_map_over_the_wire():
     """A private sandbox's Compute map runs in the fair queue's heavy lane (a real server, a raw client)."""
     server = bl.Server("--mode", "private", "--no-animation")
