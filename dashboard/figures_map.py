@@ -22,16 +22,6 @@ QUANTITIES = {  # label -> (what it shows, colour-bar title)
 REGIME_COLOURS = ("#2a9d4a", "#1f5fa8", "#d62728", "#7b2fbe", "#555555")  # no loss … unbounded (Okabe-Ito-ish)
 
 
-def _cells(omap, key: str, d: int) -> np.ndarray:
-    if key == "dte_um":
-        return np.asarray(omap.dte_um[:, d], float)
-    if key == "period":
-        return np.asarray(omap.period[:, d], float)
-    if key == "regime":
-        return np.asarray(omap.regime[:, d], float)
-    return np.asarray(getattr(omap, key)[:, d], float)
-
-
 def _nested(a: np.ndarray) -> list:
     """(T, S) as nested lists with None where not a number (plotly leaves those cells blank)."""
     return [[float(v) if math.isfinite(v) else None for v in row] for row in a.tolist()]
@@ -43,7 +33,7 @@ def map_heatmap(omap, quantity: str, direction: str) -> Fig:
 
     key, unit = QUANTITIES[quantity]
     d = omap.directions.index(direction)
-    z = _cells(omap, key, d)
+    z = np.asarray(getattr(omap, key)[:, d], float)  # every QUANTITIES key is an (T, D, S) array of the map
     speeds, torques = np.asarray(omap.speeds, float), np.asarray(omap.torques_Nm, float)
     fig = Fig()
     trace = dict(type="heatmap", x=speeds.tolist(), y=torques.tolist(), z=_nested(z), hoverongaps=False,
