@@ -110,6 +110,12 @@ class Param:
         return lo, hi
 
 
+def whole_number(value):
+    """A GUI number that is a whole float as an int (4.0 -> 4); anything else as it came, for the range check
+    (solver.validation.integer) to accept or refuse naming its field."""
+    return int(value) if isinstance(value, float) and value.is_integer() else value
+
+
 def as_whole(field: str, value) -> int:
     """An integer from a GUI number (floats that are whole numbers are accepted; NaN, None, 2.5 are not)."""
     if isinstance(value, float):

@@ -14,8 +14,9 @@ from solver.validation import InputError, in_range, integer
 
 from .figures_map import QUANTITIES, map_heatmap
 from .map_jobs import MapRequest
-from .params import BY_KEY
+from .params import BY_KEY, whole_number
 from .session_results import PROGRESS_INTERVAL_S
+from .worker import OwnLane
 
 JOB = "dashboard.map_jobs:operating_map_job"
 
@@ -29,23 +30,16 @@ class OperatingMapView:
 
     def __init__(self, *, state, panel, plots, lane_factory, post, goto_cell):
         self.state, self.panel, self.plots = state, panel, plots
-        self._factory = lane_factory or self._own_lane
-        self._own = None
+        self._own = OwnLane("map")  # the shared mode's map process
+        self._factory = lane_factory or self._own
         self._lane = None
         self._post = post
         self._goto_cell = goto_cell
         self._map = None  # the last OperatingMap shown
         self._shown_s = 0.0
 
-    def _own_lane(self, on_event):
-        from .worker import SolverWorker
-
-        self._own = SolverWorker(on_event, warmup="dashboard.jobs:warmup", time_limit_s=900.0, name="map").start()
-        return self._own
-
     def close(self) -> None:
-        if self._own is not None:
-            self._own.close()
+        self._own.close()
 
     def action(self, kind: str) -> None:
         {"run": self.run, "cancel": self.cancel, "view": self.draw, "goto": self.goto}[kind]()
@@ -57,8 +51,8 @@ class OperatingMapView:
         hi = in_range("Map torque to (N m)", p.torque_to.value, lo=1.0, hi=5000.0)
         if hi <= lo:
             raise InputError("Map torque to (N m)", f"must be above the torque from ({lo:g} N m), got {hi:g}")
-        n_t = integer("Map torques", _whole(p.torques.value), lo=2, hi=40)
-        n_s = integer("Map speeds", _whole(p.speeds.value), lo=8, hi=200)
+        n_t = integer("Map torques", whole_number(p.torques.value), lo=2, hi=40)
+        n_s = integer("Map speeds", whole_number(p.speeds.value), lo=8, hi=200)
         torques = tuple(np.linspace(lo, hi, n_t).round(3).tolist())
         return MapRequest(self.state.case, torques, float(s.sweep_start), float(s.sweep_stop), n_s)
 
@@ -119,7 +113,3 @@ class OperatingMapView:
             self.panel.show_lines([f"refused: {err}"])
             return
         self._goto_cell(torque, speed)
-
-
-def _whole(v):
-    return int(v) if isinstance(v, (int, float)) and not isinstance(v, bool) and float(v).is_integer() else v

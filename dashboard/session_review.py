@@ -24,6 +24,8 @@ from .engineer_views import EngineerViews
 from .baseline import NO_NAME, Snapshot, Variants, bounded_name, comparison_rows, describe
 from .figures_engineering import maxima_histogram, monte_carlo_bands, stiffness_ste
 from .panels.review_panel import NO_BASELINE
+from .params import whole_number
+from .worker import OwnLane
 from .review_jobs import DAMPING_FORCE, MonteCarloRequest
 from .review_report import review_html
 from .session_results import PROGRESS_INTERVAL_S
@@ -42,8 +44,8 @@ class DesignReview:
                  status_error):
         self.state, self.panel, self.plots, self.status, self.results = state, panel, plots, status, results
         self._gear_label, self._post, self._allowed, self._status_error = gear_label, post, allowed, status_error
-        self._mc_factory = mc_lane_factory or self._own_lane
-        self._own_mc_lane = None
+        self._own_mc_lane = OwnLane("montecarlo", cache_entries=4)  # the shared mode's Monte Carlo process
+        self._mc_factory = mc_lane_factory or self._own_mc_lane
         self._mc_shown_s = 0.0  # monotonic time of the last progress line sent
         self.variants = Variants()
         self.raw: dict = {}  # plot key -> the last raw figure
@@ -62,18 +64,8 @@ class DesignReview:
                    "baseline": self.choose_baseline, "mc_run": self.mc_run, "mc_cancel": self.mc_cancel}[kind]
             self._post(act)
 
-    def _own_lane(self, on_event):
-        """The shared mode's Monte Carlo lane: its own solver process (a heavy job must not wait behind, or cancel,
-        the sweeps), started at the first run; 15 min time limit (N = 500 at 200 speeds)."""
-        from .worker import SolverWorker
-
-        self._own_mc_lane = SolverWorker(on_event, warmup="dashboard.jobs:warmup", time_limit_s=900.0,
-                                         name="montecarlo", cache_entries=4).start()
-        return self._own_mc_lane
-
     def close(self) -> None:
-        if self._own_mc_lane is not None:
-            self._own_mc_lane.close()
+        self._own_mc_lane.close()
 
     # --- figures ---
     @property
@@ -210,8 +202,8 @@ class DesignReview:
     def mc_run(self) -> None:
         st, p = self.state, self.panel
         try:
-            n = integer("Realisations N", _whole(p.mc_n.value), lo=2, hi=500)
-            points = integer("Monte Carlo speeds", _whole(p.mc_points.value), lo=8, hi=200)
+            n = integer("Realisations N", whole_number(p.mc_n.value), lo=2, hi=500)
+            points = integer("Monte Carlo speeds", whole_number(p.mc_points.value), lo=8, hi=200)
         except InputError as err:
             self.panel.show_lines(p.mc_status, [f"refused: {err}"])
             return
@@ -282,9 +274,3 @@ class DesignReview:
             client.send_file_download(f"{name}-review.html", content, save_immediately=True)
 
         GATE.submit(client.client_id, client, send)
-
-
-def _whole(v):
-    if isinstance(v, float) and v.is_integer():
-        return int(v)
-    return v

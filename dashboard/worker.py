@@ -307,3 +307,22 @@ class SolverWorker:
                                  kind="timeout")
                 except Exception:  # the watchdog must outlive a failed restart, or nothing is ever killed again
                     traceback.print_exc()
+
+
+class OwnLane:
+    """A lane factory for a long kind of job in the shared mode (the Monte Carlo, the operating map): its own
+    solver process, started at the first job, so such a job never waits behind, or cancels, the sweeps; 15 min
+    time limit (a Monte Carlo of N = 500 at 200 speeds). ``close()`` stops the process if it was started."""
+
+    def __init__(self, name: str, *, time_limit_s: float = 900.0, **worker_kw):
+        self.name, self.time_limit_s, self.worker_kw = name, time_limit_s, worker_kw
+        self.worker: SolverWorker | None = None
+
+    def __call__(self, on_event) -> SolverWorker:
+        self.worker = SolverWorker(on_event, warmup="dashboard.jobs:warmup", time_limit_s=self.time_limit_s,
+                                   name=self.name, **self.worker_kw).start()
+        return self.worker
+
+    def close(self) -> None:
+        if self.worker is not None:
+            self.worker.close()

@@ -392,7 +392,9 @@ def spectrum_section(s: Settings, progress, reduction_mc: dict | None = None) ->
 
     case = _case(CNH)
     base = case.to_model().without_errors()
-    es = generate_errors(case.pair, case.tolerance, int(case.seed or 0))
+    es = _generated(case)
+    if es is None:
+        return {"skipped": "the error generator is not available"}
     speeds = _grid(s, s.mc_points)
     out = {"seed": int(case.seed or 0), "hunting_cycles": int(es.hunting_cycles),
            "mesh_energy_share": float(es.spectrum.mesh_fraction()), "speeds": speeds.tolist(),

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from .. import figures as F
 from ..figures_map import QUANTITIES
+from . import review_panel
 from .review_panel import _table
 
 _PLOT_CONFIG = {"displayModeBar": False}
@@ -47,9 +48,7 @@ class MapPanel:
             h.on_update(lambda event: on_action("view", event.client) if event.client else None)
 
     def show_lines(self, lines) -> None:
-        content = _table([(line,) for line in lines])
-        if self.status.content != content:
-            self.status.content = content
+        review_panel.show_lines(self.status, lines)
 
 
 def _torque_range(torque_Nm: float) -> tuple[float, float]:

@@ -72,14 +72,19 @@ class ReviewPanel:
         return [self.report]
 
     def show_lines(self, handle, lines) -> None:
-        content = _table([(line,) for line in lines])
-        if handle.content != content:
-            handle.content = content
+        show_lines(handle, lines)
 
     def show_key_numbers(self, rows, legend: str) -> None:
         head = ("quantity", "baseline", "now", "Δ")
         self.key_numbers.content = (f'<div style="font-size:0.8em;color:#555">{plain_html(legend, 300)}</div>'
                                     + _table(rows, head=head))
+
+
+def show_lines(handle, lines) -> None:
+    """Plain-text lines into an HTML element, one table row each (sent only when they change)."""
+    content = _table([(line,) for line in lines])
+    if handle.content != content:
+        handle.content = content
 
 
 def _table(rows, head=None) -> str:
