@@ -9,7 +9,8 @@ turning-point code needs are not stored: rk4.sub_offset computes them on demand 
 
 Transient (hunting_solve). With the damping of gears (ζ ~ 0.01) a forcing period of N_e ~ 10³ mesh periods damps
 a disturbance by e^(−2πζN_e/Ω) ~ 1e-30: one period from any start is the transient, and the next one is already
-the steady orbit. So every forcing period is integrated as a steady record, with its tangent J: if the period
+the steady orbit. Less than one period does: a lead-in of K mesh periods ending at forcing phase 0 (lead_periods,
+K ≈ 440·Ω for ζ = 0.01) brings any start within tol, so the first record usually closes. So every forcing period is integrated as a steady record, with its tangent J: if the period
 map's residual g = P(s) − s is below tol, and so is the affine estimate of the start's distance from the fixed
 point, (I − J)⁻¹g, the record is the steady response. Where damping is weak (a multiplier near the unit circle)
 Newton's iteration s ← s + (I − J)⁻¹g is run on the side, accepted only if a record closes within tol and is
@@ -24,15 +25,18 @@ import math
 import numpy as np
 from numba import njit
 
-from .jit import JIT
+from .coefficients import regime_of
+from .jit import HOT, JIT
 from .rk4 import _weights, rk4_affine
 from .steady import DIVERGENCE_BOUND, record
+from .switching import step_exact
 
 # Forcing periods of at least this many mesh periods get the tables and the transient of this module (with many
 # harmonics: integrator.shared_tables). Shorter ones keep the per-period Poincaré test of runner.transient, whose
 # record is at least options.nonperiodic_samples (64) mesh periods long.
 LONG_PERIOD = 64
 NEWTON_PERIODS = 4  # forcing periods one Newton attempt may integrate (one per iteration)
+LEAD_MARGIN = 1e-3  # the lead-in damps an O(1) start to this fraction of tol (lead_periods)
 
 
 @njit(**JIT)
@@ -119,19 +123,81 @@ def _closure(z0, v0, z1, v1, J, sx, sv):
     return res, max(abs(dz) / sx, abs(dv) / sv), rho, dz, dv
 
 
+@njit(**HOT)
+def lead_periods(A, par, ipar, tol, rate):
+    """Mesh periods of the lead-in before the first record (0: none, the first record starts at once).
+
+    The lead-in must take an O(1) start to LEAD_MARGIN·tol of the orbit, so that the record that follows closes
+    within tol at the first check: K mesh periods and one forcing period in all, instead of two forcing periods.
+    The decay per mesh period is the spectral radius ρ of the drive-contact regime's mesh-period map (the product
+    of the coarse-step matrices A[2, 0…N−1]): e^(−πc/Ω) from the damping alone, slower near a parametric
+    resonance, where one multiplier grows as the other shrinks (K ≈ 440·Ω for ζ = 0.01, tol = 1e-9, away from
+    it). Assumption: the drive regime sets the decay; where contact loss makes the period map contract more
+    slowly, the first record does not close and the forcing periods go on as without a lead-in."""
+    n, ne = ipar[0], ipar[1]
+    if par[0] <= 0.0 or par[4] > 0.0:  # undamped, or the smoothed equation (no regime tables): no lead-in
+        return 0
+    p0, p1, p2, p3 = 1.0, 0.0, 0.0, 1.0
+    for kk in range(n):
+        a0, a1, a2, a3 = A[2, kk, 0], A[2, kk, 1], A[2, kk, 2], A[2, kk, 3]
+        p0, p1, p2, p3 = a0 * p0 + a1 * p2, a0 * p1 + a1 * p3, a2 * p0 + a3 * p2, a2 * p1 + a3 * p3
+    tr, det = p0 + p3, p0 * p3 - p1 * p2
+    disc = tr * tr - 4.0 * det
+    rho = 0.5 * (abs(tr) + math.sqrt(disc)) if disc >= 0.0 else math.sqrt(abs(det))
+    rho = max(rho, rate)
+    if not 0.0 < rho < 1.0:
+        return 0
+    k = math.ceil(math.log(LEAD_MARGIN * tol) / math.log(rho))
+    return int(k) if k < ne else 0
+
+
+@njit(**HOT)
+def _lead_in(z, v, periods, A, B, J, dur, par, ipar, ka, kp, ea, ep, lz):
+    """(z, v) after `periods` mesh periods ending at forcing phase 0 (no record; J, dur only as work space)."""
+    n = ipar[0]
+    nf = n * ipar[1]
+    kf = nf - periods * n
+    r = regime_of(z)
+    for _ in range(periods * n):
+        z, v, r, nc = step_exact(z, v, r, kf, A, B, False, J, dur, par, ipar, ka, kp, ea, ep, lz)
+        kf += 1
+    dur[:] = 0.0
+    return z, v
+
+
+# Where the lead-in starts (hunting_solve's lead_from): nowhere (the given state is at forcing phase 0 and is kept:
+# a chosen start, which basin it lies in matters), the given state (the static equilibrium, a start from rest: any
+# phase is as good), or the previous speed's record at the lead-in's phase (a sweep: the continuation keeps the
+# phase, so it follows the same branch as a start from the previous final state does).
+LEAD_NONE, LEAD_GIVEN, LEAD_RECORD = 0, 1, 2
+
+
 @njit(**JIT)
 def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton, newton_start, hist, hz, hv, hc,
-                  px, pv, stats, dur):
+                  px, pv, stats, dur, decay, lead_from, lead_px, lead_pv, lead_om):
     """Transient and steady record of a long forcing period (module docstring).
 
     Fills the record (px, pv: N_e + 1 Poincaré samples; hz, hv, hc when hist; stats; dur) and returns
-    (z, v, transient mesh periods before the record, period (N_e or 0), status code as runner.transient)."""
-    ne = ipar[1]
+    (z, v, transient mesh periods before the record, period (N_e or 0), status code as runner.transient).
+    decay[0]: in, a neighbouring speed's decay per mesh period (0: unknown); out, this record's (from its
+    tangent), for the next speed's lead-in. lead_from: LEAD_NONE, LEAD_GIVEN or LEAD_RECORD (lead_px, lead_pv:
+    x̄, x̄' at the N_e mesh-period starts of the previous speed's record, at speed lead_om)."""
+    n, ne = ipar[0], ipar[1]
     om = par[2]
     J = np.empty(4)
     fails = 0
     next_newton = 0
     start = 0
+    pre = lead_periods(A, par, ipar, tol, decay[0]) if lead_from != LEAD_NONE else 0
+    if pre > 0:  # the lead-in: `pre` mesh periods ending at forcing phase 0, then the record
+        if lead_from == LEAD_RECORD:
+            k = ne - pre  # the mesh period it starts at; E[:, 1] = Ω·(ē' per unit Ω) (prepare_long)
+            zk = lead_px[k] - E[k * n, 0]
+            vk = lead_pv[k] - E[k * n, 1] * lead_om / om
+            if math.isfinite(zk) and math.isfinite(vk):
+                z, v = zk, vk
+        z, v = _lead_in(z, v, pre, A, B, J, dur, par, ipar, ka, kp, ea, ep, lz)
+        start = pre
     while True:
         J[0], J[1], J[2], J[3] = 1.0, 0.0, 0.0, 1.0
         dur[:] = 0.0
@@ -142,6 +208,7 @@ def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton
         sx = max(np.max(np.abs(px)), 1e-12)
         sv = max(np.max(np.abs(pv)), 1e-3 * sx * om)
         res, dist, rho, dz, dv = _closure(z, v, z1, v1, J, sx, sv)
+        decay[0] = rho ** (1.0 / ne) if 0.0 < rho < 1.0 else 0.0
         if res < tol and dist < tol:
             return z1, v1, start, ne, 1
         # Newton on the side, where the plain trajectory would not close within tol over the next period

@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 
 from .coefficients import regime_of
-from .hunting import hunting_solve, prepare_long
+from .hunting import LEAD_GIVEN, LEAD_RECORD, hunting_solve, prepare_long
 from .jit import HOT, JIT, drop_stale_cache
 from .periodicity import minimal_period, residual
 from .rk4 import prepare, prepare_from
@@ -162,8 +162,9 @@ def transient(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, max_mult, 
 
 @njit(**JIT)
 def solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, long, base, cap, tol, period_tol, max_mult, newton, newton_start,
-                nonper, out_px, out_pv, stats, dur):
-    """Transient then steady record at one speed (used by sweeps; simulate calls the parts itself).
+                nonper, out_px, out_pv, stats, dur, decay, lead_from, lead_px, lead_pv, lead_om):
+    """Transient then steady record at one speed (used by sweeps; simulate calls the parts itself). decay,
+    lead_from, lead_px, lead_pv, lead_om: a long forcing period's lead-in (hunting.hunting_solve).
 
     Returns (z, v, transient periods, period (0 = none), status, record periods).
     """
@@ -179,7 +180,8 @@ def solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, long, base, cap, tol, p
         rpx = np.empty(nrec + 1)
         rpv = np.empty(nrec + 1)
         z, v, nt, p, status = hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton,
-                                            newton_start, False, hz, hv, hc, rpx, rpv, stats, dur)
+                                            newton_start, False, hz, hv, hc, rpx, rpv, stats, dur, decay,
+                                            lead_from, lead_px, lead_pv, lead_om)
     else:
         if shared:  # speed-independent tables of a many-harmonic model, scaled (see integrator.base_for)
             A, B, E = prepare_from(par, ipar, base[0], base[1], base[2], base[3], base[4], om * om, om)
@@ -215,11 +217,14 @@ DIVERGED = 4  # sweep status code of a speed whose response grew without bound
 
 @njit(**JIT)
 def sweep_kernel(speeds, n, caps, z, v, base_par, ne, m, ka, kp, ea, ep, shared, long, base, tol, period_tol, max_mult, newton,
-                 newton_start, nonper, o_max, o_min, o_rms, o_period, o_trans, o_status, o_cf, o_px, o_pv, o_final):
+                 newton_start, nonper, o_max, o_min, o_rms, o_period, o_trans, o_status, o_cf, o_px, o_pv, o_final,
+                 decay, lead0, lead0_px, lead0_pv, lead0_om):
     """Continuation over `speeds` in the given order: each speed starts from the previous final state. All speeds
     of one call have n coarse steps a mesh period; with `shared` they use the speed-independent `base` tables
     (many-harmonic models), otherwise each speed builds its own; with `long` (a long forcing period,
-    integrator.long_forcing) the tables and the transient of solver.hunting."""
+    integrator.long_forcing) the tables and the transient of solver.hunting; decay: its lead-in hint, carried
+    from speed to speed and from call to call; lead0, lead0_px, lead0_pv, lead0_om: where the first speed's
+    lead-in starts (hunting.hunting_solve's lead_from …; the next speeds start from their previous one's record)."""
     for i in range(speeds.size):
         om = speeds[i]
         par = base_par.copy()
@@ -228,8 +233,15 @@ def sweep_kernel(speeds, n, caps, z, v, base_par, ne, m, ka, kp, ea, ep, shared,
         ipar = np.array([n, ne, m], dtype=np.int64)
         stats = np.zeros(3)
         dur = np.zeros(3)
+        if i == 0:  # the caller's choice (the previous call's last speed, a start from rest, or none)
+            lead_from, lead_px, lead_pv, lead_om = lead0, lead0_px, lead0_pv, lead0_om
+        elif o_status[i - 1] != DIVERGED:
+            lead_from, lead_px, lead_pv, lead_om = LEAD_RECORD, o_px[i - 1], o_pv[i - 1], speeds[i - 1]
+        else:  # restarted from static equilibrium after a diverged speed
+            lead_from, lead_px, lead_pv, lead_om = LEAD_GIVEN, o_px[i - 1], o_pv[i - 1], om
         z, v, nt, p, status, nrec = solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, long, base, caps[i], tol, period_tol,
-                                                max_mult, newton, newton_start, nonper, o_px[i], o_pv[i], stats, dur)
+                                                max_mult, newton, newton_start, nonper, o_px[i], o_pv[i], stats, dur,
+                                                decay, lead_from, lead_px, lead_pv, lead_om)
         o_max[i], o_min[i], o_rms[i] = stats[0], stats[1], stats[2]
         o_period[i], o_trans[i], o_status[i] = p, nt, status
         tot = dur[0] + dur[1] + dur[2]
@@ -243,6 +255,7 @@ def sweep_kernel(speeds, n, caps, z, v, base_par, ne, m, ka, kp, ea, ep, shared,
             o_max[i], o_min[i], o_rms[i] = np.nan, np.nan, np.nan
             o_period[i] = 0
             z, v = 0.5 + base_par[1], 0.0
+            decay[0] = 0.0
     return z, v
 
 

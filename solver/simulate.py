@@ -17,7 +17,7 @@ from .model import Model
 from .options import DEFAULT_OPTIONS, SolverOptions, transient_cap
 from .periodicity import minimal_period
 from .results import Response
-from .hunting import hunting_solve
+from .hunting import LEAD_GIVEN, LEAD_NONE, hunting_solve
 from .runner import DIVERGENCE_BOUND, record, transient
 from .spectrum import amplitude_spectrum
 from .validation import InputError, in_range, real
@@ -97,7 +97,8 @@ def simulate(model: Model, speed: float, *, initial_state=None, options: SolverO
         rpx, rpv = np.empty(nrec + 1), np.empty(nrec + 1)
         zf, vf, nt, p, code = hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, options.tol,
                                             options.newton, options.newton_start, True, hz, hv, hc, rpx, rpv, stats,
-                                            dur)
+                                            dur, np.zeros(1), LEAD_NONE if initial_state is not None else LEAD_GIVEN,
+                                            rpx, rpv, speed)
         p, code = int(p), int(code)
     else:
         px, pv = np.empty(cap), np.empty(cap)

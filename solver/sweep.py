@@ -81,6 +81,7 @@ def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOp
              trans=np.zeros(n, np.int64), status=np.zeros(n, np.int64), cf=np.empty((n, 3)),
              px=np.full((n, width), np.nan), pv=np.full((n, width), np.nan), final=np.empty((n, 2)))
     z, v = initial(model, initial_state)
+    decay = np.zeros(1)  # a long forcing period's lead-in hint, from speed to speed (solver.hunting)
     step = n if (progress is None and should_stop is None) else max(1, int(chunk))
     empty = (np.ones(1),) * 5 + (np.zeros((1, 5)),)  # placeholder tables when each speed builds its own
     for i0 in range(0, n, step):
@@ -100,7 +101,7 @@ def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOp
                                 shared, long, base, options.tol, PERIOD_TOL, options.max_period, options.newton,
                                 options.newton_start, options.nonperiodic_samples, o["max"][sl], o["min"][sl],
                                 o["rms"][sl], o["period"][sl], o["trans"][sl], o["status"][sl], o["cf"][sl],
-                                o["px"][sl], o["pv"][sl], o["final"][sl])
+                                o["px"][sl], o["pv"][sl], o["final"][sl], decay, *_lead_start(o, sp, a, initial_state))
             a = b
         if progress is not None:
             progress(i1, n)
@@ -124,6 +125,18 @@ def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOp
                        poincare=o["px"][:, :m].copy(), poincare_dx=o["pv"][:, :m].copy(), period=o["period"],
                        contact_fraction=o["cf"], transient_periods=o["trans"], status=status, final_state=o["final"],
                        steps_per_period=nsteps)
+
+
+def _lead_start(o, sp, a, initial_state):
+    """Where the lead-in of speed index a starts (solver.hunting's LEAD_*): its previous speed's record, else
+    the start from rest (any phase), else a given initial state (kept at phase 0: no lead-in)."""
+    from .hunting import LEAD_GIVEN, LEAD_NONE, LEAD_RECORD
+    from .runner import DIVERGED
+
+    if a > 0 and o["status"][a - 1] != DIVERGED and np.isfinite(o["px"][a - 1]).all():
+        return LEAD_RECORD, o["px"][a - 1], o["pv"][a - 1], float(sp[a - 1])
+    mode = LEAD_GIVEN if (a > 0 or initial_state is None) else LEAD_NONE
+    return mode, o["px"][0], o["pv"][0], float(sp[a])
 
 
 def _run_job(job):

@@ -75,7 +75,10 @@ def _hermite_root(p0, m0, p1, m1, zb, hi):
     return th
 
 
-@njit(**HOT)
+# inline="always": numba inlines this at its callers (the record and the transient loops). A call passing the
+# ~16 arguments (a dozen arrays) of the common crossing-free step cost 2-4x the step itself (measured on the
+# full hunting-cycle spectrum: 150 -> 40-60 ns a step at load 12, the same bits); the crossing path stays a call.
+@njit(inline="always", **HOT)
 def step_exact(z, v, r, kf, A, B, jac, J, dur, par, ipar, ka, kp, ea, ep, lz):
     """One coarse step from grid index kf (mod N·N_e) in regime r, locating every crossing of z = ±1/2.
 
