@@ -70,6 +70,20 @@ def growth_text(speed: float, px: np.ndarray, x: np.ndarray, tau: np.ndarray) ->
             "or lower the stiffness variation)")
 
 
+def _record_more(z, v, ne, nrec, A, B, E, par, ipar, ka, kp, ea, ep, lz, hz, hv, hc, rpx, rpv, stats, dur):
+    """Record mesh periods ne … nrec − 1 after a first forcing period (filled by hunting_solve) into the same
+    arrays; stats (max, min, rms of x̄) and dur (time per regime) cover the whole record. Returns the final (z, v)."""
+    n = int(ipar[0])
+    more = nrec - ne
+    st, du = np.zeros(3), np.zeros(3)
+    zf, vf = record(z, v, more, A, B, E, par, ipar, ka, kp, ea, ep, lz, True, hz[ne * n:], hv[ne * n:], hc[ne * n:],
+                    rpx[ne:], rpv[ne:], st, du, False, np.zeros(4))
+    stats[2] = math.sqrt((stats[2] ** 2 * ne + st[2] ** 2 * more) / nrec)
+    stats[0], stats[1] = max(stats[0], st[0]), min(stats[1], st[1])
+    dur += du
+    return zf, vf
+
+
 def simulate(model: Model, speed: float, *, initial_state=None, options: SolverOptions | None = None) -> Response:
     """The steady response at Ω = speed.
 
@@ -91,7 +105,8 @@ def simulate(model: Model, speed: float, *, initial_state=None, options: SolverO
     cap = transient_cap(model, speed, options)
     stats, dur = np.zeros(3), np.zeros(3)
     if lz[0].shape[1] > 1:  # a long forcing period (solver.hunting): transient and record in one kernel
-        nrec = ne
+        # the record is one forcing period, or options.record_periods rounded up to whole forcing periods
+        nrec = int(math.ceil((options.record_periods or ne) / ne) * ne)
         px = np.empty(0)
         hz, hv, hc = np.empty(nrec * n), np.empty(nrec * n), np.empty(nrec * n, dtype=np.int8)
         rpx, rpv = np.empty(nrec + 1), np.empty(nrec + 1)
@@ -100,6 +115,9 @@ def simulate(model: Model, speed: float, *, initial_state=None, options: SolverO
                                             dur, np.zeros(1), LEAD_NONE if initial_state is not None else LEAD_GIVEN,
                                             rpx, rpv, speed)
         p, code = int(p), int(code)
+        if nrec > ne:  # the rest of a longer record: the forcing periods after the first, from its end
+            zf, vf = _record_more(zf, vf, ne, nrec, A, B, E, par, ipar, ka, kp, ea, ep, lz, hz, hv, hc, rpx, rpv,
+                                  stats, dur)
     else:
         px, pv = np.empty(cap), np.empty(cap)
         z, v, nt, p, code = transient(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, options.tol,
@@ -121,7 +139,10 @@ def simulate(model: Model, speed: float, *, initial_state=None, options: SolverO
         sv = max(float(np.abs(rpv).max()), 1e-3 * sx * speed)
         p = int(minimal_period(rpx, rpv, nrec + 1, ne, options.max_period, PERIOD_TOL, sx, sv)) or p
     h = float(par[3])
-    start = nt * n  # the record starts nt mesh periods after τ = 0 (steps counted from there)
+    # the record starts at forcing phase 0, nt mesh periods after the start; τ is counted so that it starts at a
+    # whole number of forcing periods (τ mod the forcing period is the forcing phase, as the model's harmonics
+    # give ē(τ)): a lead-in of K < N_e mesh periods (solver.hunting) began at τ = (N_e − K)·2π/Ω
+    start = int(math.ceil(nt / ne) * ne) * n
     tau = (start + np.arange(nrec * n)) * h
     idx = np.arange(nrec * n) % (n * ne)
     err, derr = E[idx, 0], E[idx, 1]

@@ -157,3 +157,32 @@ def test_cli_runs_generated_errors_with_the_full_spectrum_unless_told(tmp_path):
         out[name] = json.loads(path.read_text())
     assert out["full"]["period"] == 1204 and out["mesh"]["period"] == 1
     assert out["full"]["max"] > out["mesh"]["max"]
+
+
+def test_lead_in_shortens_the_transient_and_keeps_the_phase():
+    """From rest the first record follows a lead-in of fewer than N_e mesh periods (the response is the general
+    path's); the record still starts at forcing phase 0, so ē along the record is the model's ē(τ); a given
+    initial state is kept at phase 0 (no lead-in: whole forcing periods of transient). N_e = 512: the lead-in
+    (≈ 240 mesh periods here) is shorter than a forcing period."""
+    model = _many_harmonic_model(ne=512)
+    ne = model.error_period_mesh_cycles
+    a, ref = simulate(model, 1.1), simulate(model, 1.1, options=POINCARE)
+    assert 0 < a.transient_periods < ne and a.status == "periodic"
+    assert abs(a.max - ref.max) < 1e-8 * abs(ref.max)
+    assert np.max(np.abs(a.error - model.error_value(a.tau, 1.1))) < 1e-9 * np.abs(a.error).max()
+    b = simulate(model, 1.1, initial_state=tuple(ref.final_state))
+    assert b.transient_periods % ne == 0 and abs(b.max - ref.max) < 1e-8 * abs(ref.max)
+
+
+def test_record_periods_is_honoured_on_the_long_period_path():
+    """options.record_periods rounds up to whole forcing periods; the periodic record repeats itself and its
+    statistics are the one-period record's."""
+    model = _many_harmonic_model()
+    ne = model.error_period_mesh_cycles
+    one = simulate(model, 1.1)
+    long = simulate(model, 1.1, options=SolverOptions(record_periods=2 * ne + 3))
+    assert long.record_periods == 3 * ne and long.x.size == 3 * ne * long.steps_per_period
+    assert long.poincare_x.size == 3 * ne
+    assert np.allclose(long.poincare_x[:ne], long.poincare_x[2 * ne:], rtol=0, atol=1e-9)
+    assert math.isclose(long.max, one.max, rel_tol=1e-9) and math.isclose(long.rms, one.rms, rel_tol=1e-9)
+    assert np.allclose(long.contact_fraction, one.contact_fraction, atol=1e-9)
