@@ -72,6 +72,33 @@ def error_interp(t, om, ne, et):
     return e0, e1, e2
 
 
+@njit(**JIT)
+def second_derivative_samples(et, per):
+    """d²ē/du² at `per` equally spaced points in every node interval of the table et (u in node spacings; rows·per
+    + 1 values, the last at the period's end), by the quintic Hermite polynomial of error_interp through
+    (d²ē/du², d³ē/du³, d⁴ē/du⁴) at both ends: the solver's ē'' samples of a long forcing period, from the table
+    instead of an inverse FFT of rows·per points (a length with a large prime factor: 30 ms for cnh-28-43)."""
+    rows = et.shape[0] - 1
+    out = np.empty(rows * per + 1)
+    for i in range(per):
+        th = i / per
+        t2 = th * th
+        t3 = t2 * th
+        t4 = t3 * th
+        t5 = t4 * th
+        h0 = 1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5
+        h1 = th - 6.0 * t3 + 8.0 * t4 - 3.0 * t5
+        h2 = 0.5 * (t2 - 3.0 * t3 + 3.0 * t4 - t5)
+        h3 = 10.0 * t3 - 15.0 * t4 + 6.0 * t5
+        h4 = -4.0 * t3 + 7.0 * t4 - 3.0 * t5
+        h5 = 0.5 * (t3 - 2.0 * t4 + t5)
+        for j in range(rows):
+            out[j * per + i] = (h0 * et[j, 2] + h1 * et[j, 3] + h2 * et[j, 4]
+                                + h3 * et[j + 1, 2] + h4 * et[j + 1, 3] + h5 * et[j + 1, 4])
+    out[rows * per] = et[rows, 2]
+    return out
+
+
 @njit(**HOT)
 def coefs_at(t, om, ka, kp, psi, ea, ep, ne, et):
     """κ_drive(t), κ_back(t), ē''(t) at local time t, for off-grid points (ē'' from the table et when it has one).

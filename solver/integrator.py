@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from .coefficients import coefs_at, error_at, regime_of  # noqa: F401  (re-exported: the kernels' public names)
+from .coefficients import coefs_at, error_at, regime_of, second_derivative_samples  # noqa: F401  (re-exported: the kernels' public names)
 from .jit import HOT, JIT  # noqa: F401
 from .hunting import LONG_PERIOD, prepare_long
 from .rk4 import affine_onfly, base_tables, prepare, prepare_from, rk4_affine  # noqa: F401
@@ -71,11 +71,20 @@ def base_for(model, n: int, packed) -> tuple:
     ca, sa = np.cos(i * psi), np.sin(i * psi)
     kd = 1.0 + _series(ka, kp, np.ones(ka.size), 2 * n * m)
     kb = kd if psi == 0.0 else 1.0 + _series(ka * ca - kp * sa, ka * sa + kp * ca, np.ones(ka.size), 2 * n * m)
-    w = np.arange(1, ea.size + 1) / ne
-    g2 = -_series(ea, ep, w * w, 2 * nf * m)
-    g0 = _series(ea, ep, np.ones(ea.size), nf)[:-1]
-    g1 = _series(ep, -ea, w, nf)[:-1]
-    hit = (kd, kb, g2, g0, g1, error_nodes(ea, ep, nf) if ne >= LONG_PERIOD else np.zeros((1, 5)))
+    if ne >= LONG_PERIOD:
+        # everything from the node table (u in coarse steps, du/dτ = Ω·n/2π): ē'' at the 2m half-sub-step points
+        # by its quintic Hermite interpolation (~1e-9 of ē'', as error_interp off the grid), ē and ē' at the nodes
+        et = error_nodes(ea, ep, nf)
+        per_rad = n / (2.0 * np.pi)
+        g2 = second_derivative_samples(et, 2 * m) * per_rad ** 2
+        g0, g1 = et[:-1, 0].copy(), et[:-1, 1] * per_rad
+    else:
+        w = np.arange(1, ea.size + 1) / ne
+        g2 = -_series(ea, ep, w * w, 2 * nf * m)
+        g0 = _series(ea, ep, np.ones(ea.size), nf)[:-1]
+        g1 = _series(ep, -ea, w, nf)[:-1]
+        et = np.zeros((1, 5))
+    hit = (kd, kb, g2, g0, g1, et)
     if len(_BASE) >= 32:
         _BASE.pop(next(iter(_BASE)))
     _BASE[key] = hit
