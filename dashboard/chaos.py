@@ -4,6 +4,12 @@
 Cost (benchmarks/bench_chaos.py): the analysis iterates the mesh-period map `CHAOS_ITERATIONS` times per speed in
 Python, ~30–80× a 120-speed sweep; so it runs on the final pass only (never the coarse one), on the with-error
 runs only, and stops when the sweep is superseded.
+
+A long forcing period (the whole error spectrum, N_e = 1204 mesh periods for cnh-28-43) is iterated in whole
+forcing periods, at least 10 of them (solver.analysis.sweep_analysis): 379 s for a 120-speed bundle. There a speed
+whose record closed over the forcing period ("periodic") is regular without iterating: the solver accepted the
+orbit with its period map contracting (solver/hunting.py), so both multipliers lie inside the unit circle and
+λ₁ < 0. Only the other speeds are iterated; the point solve's λ₁ likewise.
 """
 from __future__ import annotations
 
@@ -47,16 +53,27 @@ def classify(model, res: SweepResult, *, should_stop=None, progress=None,
     from solver.analysis.sweep_analysis import analyze_sweep
 
     data = np.array([str(s) in ("periodic", "not_periodic") for s in res.status])
-    fs = np.where(data[:, None], np.asarray(res.final_state, float), np.nan)  # flagged speeds: no analysis
+    # flagged speeds: no analysis; with a long forcing period a periodic speed is regular (module docstring)
+    iterate = data & ~(_long(model) & np.array([str(s) == "periodic" for s in res.status], dtype=bool))
+    fs = np.where(iterate[:, None], np.asarray(res.final_state, float), np.nan)
     an = analyze_sweep(model, dataclasses.replace(res, final_state=fs), iterations=iterations,
                        should_stop=should_stop, progress=progress)
     base = {f.name: getattr(res, f.name) for f in dataclasses.fields(SweepResult)}
     return ClassifiedSweep(**base, lyapunov=an.lyapunov, zero_one=an.zero_one, chaotic=an.chaotic & data)
 
 
+def _long(model) -> bool:
+    from solver.hunting import LONG_PERIOD
+
+    return model.error_period_mesh_cycles >= LONG_PERIOD
+
+
 def point_chaos(model, resp, *, iterations: int = BADGE_ITERATIONS) -> tuple[float, float, float]:
-    """(λ₁ per mesh period, its standard error, K) of the point solve's attractor (NaN if it diverged)."""
+    """(λ₁ per mesh period, its standard error, K) of the point solve's attractor (NaN if it diverged, or if it
+    is periodic with a long forcing period: regular without iterating, see the module docstring)."""
     ne = model.error_period_mesh_cycles
+    if _long(model) and resp.period:
+        return math.nan, math.nan, math.nan
     step = mesh_map(model, float(resp.speed), cycle=ne > 1)
     try:
         lya = lyapunov_exponents(step, np.asarray(resp.final_state, float), iterations=iterations, both=False)
@@ -73,6 +90,9 @@ def chaos_badge(result) -> str:
     """'chaotic: λ₁ = +0.031 /T, K = 0.99' or 'regular: λ₁ = −0.021 /T, K = 0.02' for a PointResult (with λ₁, K)."""
     lam, err, k = (getattr(result, n, math.nan) for n in ("lyapunov", "lyapunov_error", "zero_one"))
     if lam is None or not math.isfinite(lam):
+        model, resp = getattr(result, "model", None), getattr(result, "response", None)
+        if model is not None and resp is not None and _long(model) and getattr(resp, "period", None):
+            return f"regular: periodic over the hunting cycle ({resp.period} T)"
         return "λ₁: not computed"
     chaotic = lam > max(CHAOS_THRESHOLD, 3.0 * (err if math.isfinite(err) else 0.0))
     ktxt = f", K = {k:.2f}" if k is not None and math.isfinite(k) else ""

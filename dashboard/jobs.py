@@ -103,7 +103,7 @@ def model_of(spec) -> tuple[Model, float]:
         _MODEL_CACHE.move_to_end(key)
         return hit, 0.0
     t0 = time.perf_counter()
-    model = spec.to_model()
+    model = spec.to_model(full_spectrum=spec.full_spectrum(True))  # the dashboard's default: the whole spectrum
     dt = time.perf_counter() - t0
     _MODEL_CACHE[key] = model
     while len(_MODEL_CACHE) > _MODEL_CACHE_SIZE:

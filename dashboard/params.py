@@ -21,6 +21,8 @@ DIRECTIONS = ("both", "forward", "backward")
 START_FROM = ("rest", "forward branch", "backward branch")
 # The Case's error_source, as the GUI names it
 ERROR_SOURCES = {"table": "paper table", "generated": "generated from tolerance (seed)"}
+# The Case's error_spectrum (generated errors), as the GUI names it; the dashboard's default is the whole spectrum
+ERROR_SPECTRA = {"full": "whole hunting cycle (sidebands)", "mesh": "mesh harmonics only (the paper)"}
 
 
 @dataclass(frozen=True)
@@ -146,6 +148,10 @@ SETTINGS: tuple[Param, ...] = (
           options=tuple(ERROR_SOURCES.values()), case_field="error_source",
           hint="the paper's published error table (fixed), or errors drawn from the tolerance with the seed"),
     # 0.1 µm steps: ISO 1328 rounds small tolerances to 0.1 µm
+    Param("error_spectrum", "Error spectrum", "", "dropdown", _ERR, ERROR_SPECTRA["full"],
+          options=tuple(ERROR_SPECTRA.values()), case_field="error_spectrum",
+          hint="generated errors: every line of the hunting cycle (the shaft-order sidebands a measured gear "
+               "shows; a sweep takes seconds) or only the mesh harmonics (the paper's reduction; milliseconds)"),
     Param("tolerance_um", "Involute tolerance", "µm", "slider", _ERR, (8.0, 8.0), lo=0.5, hi=100.0,
           track=(1.0, 100.0, 0.1), case_field="tolerance", pair=True,
           hint="K-chart involute band Δ_i of both gears, µm"),

@@ -105,5 +105,6 @@ def monte_carlo(req: MonteCarloRequest, ctx=None):
     speeds = np.linspace(req.start, req.stop, req.points)
     result = run(base, make_errors, realizations=req.realizations, seed=req.seed, speeds=speeds,
                  progress=None if ctx is None else ctx.progress,
-                 should_stop=None if ctx is None else ctx.should_stop)
+                 should_stop=None if ctx is None else ctx.should_stop,
+                 full_spectrum=case.full_spectrum(True))  # the "Error spectrum" choice, as the point and sweeps
     return statistics(result)

@@ -122,7 +122,8 @@ class ResultViews:
         self.plots.draw_point(res.response, show_x=bool(c.value("show_x")), show_error=bool(c.value("show_error")),
                               show_contact=bool(c.value("show_contact")), flush=self._flush,
                               notes=[n for n in (st.start_note, note) if n], badge=chaos_badge(res),
-                              section=self.section.for_point(res) if self.section is not None else None)
+                              section=self.section.for_point(res) if self.section is not None else None,
+                              teeth=_hunting_teeth(res, st.point_case))
         self.gears.set_response(res.response)  # the 3D view follows the orbit the chosen start settled on
         if st.marker_dirty or self.matching_runs():
             st.marker_dirty = False
@@ -150,3 +151,12 @@ class ResultViews:
         self.controls.pair_info.content = pair_text(st.case, st.settings, st.base_case)
         rms = st.point_result.error_rms_um if (st.point_result is not None and st.point_case == st.case) else None
         self.controls.error_info.content = error_source_text(st.case, rms_um=rms)
+
+
+def _hunting_teeth(res, case):
+    """(z1, z2) when the point was excited over the hunting cycle (its spectrum's sidebands get named), else None."""
+    model = getattr(res, "model", None)
+    pair = getattr(case, "pair", None)
+    if model is None or pair is None or model.error_period_mesh_cycles <= 1:
+        return None
+    return pair.pinion.teeth, pair.gear.teeth

@@ -12,7 +12,7 @@ from dataclasses import field, make_dataclass, replace
 
 from solver.validation import InputError
 
-from .params import BY_KEY, ERROR_SOURCES, SETTINGS
+from .params import BY_KEY, ERROR_SOURCES, ERROR_SPECTRA, SETTINGS
 
 ISO_EDITION = 1995
 ISO_GRADES = tuple(range(2, 12))
@@ -61,6 +61,8 @@ _FROM_CASE = {
     # a preset without a published table can only generate its errors
     "error_source": lambda case: ERROR_SOURCES["table" if case.error_source == "table" and case.error_table
                                                else "generated"],
+    # a case that does not say gets the dashboard's default, the whole spectrum (solver.case.ERROR_SPECTRA)
+    "error_spectrum": lambda case: ERROR_SPECTRA["full" if case.full_spectrum(True) else "mesh"],
 }
 
 
@@ -121,6 +123,8 @@ def case_from_settings(base, settings: "Settings"):
         old = base.tolerance or (GearTolerance(1e-6, DEFAULT_RELIEF_TOLERANCE_M),) * 2
         changes["tolerance"] = tuple(replace(t, involute_tolerance_m=v * 1e-6)
                                      for t, v in zip(old, settings.tolerance_um))
+    if settings.error_spectrum != _FROM_CASE["error_spectrum"](base):
+        changes["error_spectrum"] = "full" if settings.error_spectrum == ERROR_SPECTRA["full"] else "mesh"
     if settings.smoothing != _FROM_CASE["smoothing"](base):
         changes["smoothing_alpha_per_m"] = PAPER_ALPHA_PER_M if settings.smoothing else None
     return base.replace(**changes) if changes else base

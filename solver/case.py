@@ -20,6 +20,10 @@ from .model import Model, from_physical
 from .validation import InputError, in_range, integer, no_unknown_keys, real
 
 ERROR_SOURCES = ("table", "generated")
+# How generated errors excite the solver: the paper's mesh harmonics (N_e = 1) or every line of the hunting cycle
+# (the shaft-order sidebands too, N_e = lcm(Z1, Z2)). A case that does not say (None) gets its entry point's
+# default: the whole spectrum in the CLI, the Monte Carlo and the dashboard, the mesh harmonics in Case.to_model().
+ERROR_SPECTRA = ("mesh", "full")
 # Which mesh position the phases of an error table are referred to (u = 0 of Eq. 9's time): spurdyn's stiffness
 # origin (a pinion flank crosses T1), the start of contact A (where a tooth pair's combined error begins), or the
 # pitch point. The paper does not state the origin of Table 3/4's phases against its stiffness's.
@@ -50,6 +54,7 @@ class Case:
     tolerance: tuple[GearTolerance, GearTolerance] | None = None  # (pinion, gear) K-chart allowances
     seed: int = 0  # of the generated errors
     n_error_harmonics: int = 4  # mesh harmonics kept from the generated errors (the paper: 4)
+    error_spectrum: str | None = None  # ERROR_SPECTRA, generated errors only; None: the entry point's default
     smoothing_alpha_per_m: float | None = None  # α of Eq. (6) (1/m); None = exact dead zone
     stiffness_options: StiffnessOptions = field(default_factory=StiffnessOptions)
     backside_phase_rad: float | None = None  # ψ override; None = derived from the coast-side geometry
@@ -89,6 +94,8 @@ class Case:
             set_("tolerance", tol)
         set_("seed", integer("errors.seed", self.seed, lo=0, hi=2**63 - 1))
         set_("n_error_harmonics", integer("errors.n_harmonics", self.n_error_harmonics, lo=1, hi=64))
+        if self.error_spectrum is not None and self.error_spectrum not in ERROR_SPECTRA:
+            raise InputError("errors.spectrum", f"must be one of {ERROR_SPECTRA}, got {self.error_spectrum!r}")
         if self.smoothing_alpha_per_m is not None:
             set_("smoothing_alpha_per_m", in_range("operating.smoothing_alpha_per_m", self.smoothing_alpha_per_m,
                                                    lo=0.0, lo_open=True, unit="1/m"))
@@ -122,13 +129,20 @@ class Case:
             return table_on_stiffness_origin(self.pair, self.error_table, self.error_table_origin), 1
         return _generated(self.pair, self.tolerance, self.seed, self.n_error_harmonics, full_spectrum)
 
-    def to_model(self, stiffness: MeshStiffness | None = None, *, full_spectrum: bool = False) -> Model:
+    def full_spectrum(self, default: bool) -> bool:
+        """Whether generated errors excite with the whole hunting-cycle spectrum: error_spectrum, else `default`
+        (the entry point's)."""
+        return default if self.error_spectrum is None else self.error_spectrum == "full"
+
+    def to_model(self, stiffness: MeshStiffness | None = None, *, full_spectrum: bool | None = None) -> Model:
         """The dimensionless model of the solver core (Eq. 1-8); `stiffness` replaces self.stiffness() (e.g. the
-        finite-element method's result for the same pair and torque); full_spectrum: see error_harmonics (the CLI
-        passes True for generated errors unless --mesh-harmonics-only; the solver runs it at the cost of a few
-        harmonics, solver/hunting.py)."""
+        finite-element method's result for the same pair and torque); full_spectrum: see error_harmonics (None:
+        the case's error_spectrum, else the mesh harmonics; the CLI passes True for generated errors unless the
+        case or --mesh-harmonics-only says otherwise; the solver runs it at the cost of a few harmonics,
+        solver/hunting.py)."""
         st = stiffness or self.stiffness()
-        err, n_e = self.error_harmonics(full_spectrum=full_spectrum)
+        full = self.full_spectrum(False) if full_spectrum is None else full_spectrum
+        err, n_e = self.error_harmonics(full_spectrum=full)
         two_b = self.pair.backlash_loa_m
         psi = st.backside_phase if self.backside_phase_rad is None else self.backside_phase_rad
         try:
@@ -182,6 +196,7 @@ class Case:
             "errors": {"enabled": self.errors_enabled, "source": self.error_source,
                        "table": [list(r) for r in self.error_table], "seed": self.seed,
                        "n_harmonics": self.n_error_harmonics,
+                       **({"spectrum": self.error_spectrum} if self.error_spectrum is not None else {}),
                        **({"table_origin": self.error_table_origin}
                           if self.error_table_origin != "stiffness_origin" else {})},
             "stiffness": self.stiffness_options.to_dict(),
@@ -248,14 +263,15 @@ class Case:
         except InputError as err:
             raise _prefixed("pair", err) if err.field in ("centre_distance_m", "backlash_m") else err from None
         er = _table(d, "errors") if "errors" in d else {}
-        no_unknown_keys("errors", er, {"enabled", "source", "table", "table_origin", "seed", "n_harmonics"})
+        no_unknown_keys("errors", er, {"enabled", "source", "table", "table_origin", "seed", "n_harmonics",
+                                       "spectrum"})
         st = _table(d, "stiffness") if "stiffness" in d else {}
         return cls(name=d["name"], description=d.get("description", ""), pair=pair, torque_Nm=op["torque_Nm"],
                    damping_ratio=op["damping_ratio"], errors_enabled=er.get("enabled", True),
                    error_source=er.get("source", "table"), error_table=er.get("table", ()),
                    error_table_origin=er.get("table_origin", "stiffness_origin"),
                    tolerance=tuple(tols) if tols else None, seed=er.get("seed", 0),
-                   n_error_harmonics=er.get("n_harmonics", 4),
+                   n_error_harmonics=er.get("n_harmonics", 4), error_spectrum=er.get("spectrum"),
                    smoothing_alpha_per_m=op.get("smoothing_alpha_per_m"),
                    stiffness_options=StiffnessOptions.from_dict(st), backside_phase_rad=op.get("backside_phase_rad"))
 

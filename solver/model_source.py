@@ -20,7 +20,7 @@ def read_toml(path: Path) -> dict:
 
 
 def load_model(spec: str, *, torque_Nm: float | None = None, damping_ratio: float | None = None,
-               errors: bool = True, full_spectrum: bool = False) -> Model:
+               errors: bool = True, full_spectrum: bool | None = False) -> Model:
     """The Model for `spec` (preset name or TOML path), with the command-line overrides applied.
 
     Args:
@@ -28,8 +28,9 @@ def load_model(spec: str, *, torque_Nm: float | None = None, damping_ratio: floa
         torque_Nm: pinion torque override (physical presets only: it changes the mesh stiffness too).
         damping_ratio: ζ override.
         errors: False drops the manufacturing-error harmonics.
-        full_spectrum: generated errors excite with their whole hunting-cycle spectrum (Case.to_model); no effect
-            on tabulated errors and dimensionless models.
+        full_spectrum: generated errors excite with their whole hunting-cycle spectrum (Case.to_model); None:
+            the case's `errors.spectrum`, else the whole spectrum (the command line's default); no effect on
+            tabulated errors and dimensionless models.
     """
     from .case_io import file_exists, load_case  # physical presets (gear data): solver.gears builds them
 
@@ -58,4 +59,4 @@ def load_model(spec: str, *, torque_Nm: float | None = None, damping_ratio: floa
         changes["errors_enabled"] = False
     if changes:
         case = case.replace(**changes)
-    return case.to_model(full_spectrum=full_spectrum)
+    return case.to_model(full_spectrum=case.full_spectrum(True) if full_spectrum is None else full_spectrum)

@@ -186,3 +186,27 @@ def test_record_periods_is_honoured_on_the_long_period_path():
     assert np.allclose(long.poincare_x[:ne], long.poincare_x[2 * ne:], rtol=0, atol=1e-9)
     assert math.isclose(long.max, one.max, rel_tol=1e-9) and math.isclose(long.rms, one.rms, rel_tol=1e-9)
     assert np.allclose(long.contact_fraction, one.contact_fraction, atol=1e-9)
+
+
+def test_case_error_spectrum_field_round_trips_and_decides_the_default():
+    """errors.spectrum in a case: validated by name, written only when set, read back; to_model() follows it
+    (unset: the mesh harmonics), and the command line's model loader defaults to the whole spectrum."""
+    from solver.case import Case
+    from solver.case_io import load_case
+    from solver.model_source import load_model
+
+    case = load_case("cnh-28-43").replace(error_source="generated")
+    assert case.error_spectrum is None and case.to_model().error_period_mesh_cycles == 1
+    full = case.replace(error_spectrum="full")
+    assert full.to_model().error_period_mesh_cycles == 1204
+    assert full.to_model(full_spectrum=False).error_period_mesh_cycles == 1
+    again = Case.from_dict(full.to_dict())
+    assert again == full and "spectrum" not in case.to_dict()["errors"]
+    with pytest.raises(InputError, match="errors.spectrum"):
+        case.replace(error_spectrum="sidebands")
+    d = case.to_dict()
+    d["errors"]["spectrum"] = 3
+    with pytest.raises(InputError, match="errors.spectrum"):
+        Case.from_dict(d)
+    assert case.full_spectrum(True) and not case.replace(error_spectrum="mesh").full_spectrum(True)
+    assert load_model("cnh-28-43", full_spectrum=None).error_period_mesh_cycles == 1  # tabulated errors: no effect

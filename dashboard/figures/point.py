@@ -151,9 +151,12 @@ def phase_portrait(resp, *, cycles_shown: float = 60.0, badge: str = "") -> Fig:
 SPECTRUM_DECADES = 6  # the log axis shows this many decades below the peak; lower lines are cut, and said so
 
 
-def spectrum(resp, *, max_order: float = 4.0) -> Fig:
+def spectrum(resp, *, max_order: float = 4.0, teeth: tuple[int, int] | None = None) -> Fig:
     """Amplitude spectrum of x̄ against multiples of the mesh frequency, log amplitude, the axis cut
-    ``SPECTRUM_DECADES`` below the peak (a note says so: the cut is the plot's, not a noise floor)."""
+    ``SPECTRUM_DECADES`` below the peak (a note says so: the cut is the plot's, not a noise floor).
+
+    teeth (z1, z2): the response was excited by the whole hunting-cycle spectrum; its largest sideband lines are
+    named by their shaft orders, k·f_m ± j·f_1 ± l·f_2 (dashboard/figures/sidebands.py)."""
     shown_as_such = not_data(resp, "Spectrum of x̄")
     if shown_as_such is not None:
         return shown_as_such
@@ -168,6 +171,8 @@ def spectrum(resp, *, max_order: float = 4.0) -> Fig:
     _layout(fig, title=f"Spectrum of x̄ at Ω = {float(resp.speed):.3f}", xaxis="f / f<sub>mesh</sub>",
             yaxis="amplitude (× 2b)")
     fig.update_layout(yaxis=dict(type="log", exponentformat="power"), showlegend=False)
+    if teeth is not None:
+        _name_sidebands(fig, f, a, teeth)
     if peak > 0:
         top = math.log10(peak)
         fig.update_layout(yaxis=dict(range=[top - SPECTRUM_DECADES, top + 0.3]))
@@ -175,6 +180,20 @@ def spectrum(resp, *, max_order: float = 4.0) -> Fig:
                            x=0.99, y=0.0, xref="paper", yref="paper", xanchor="right", yanchor="bottom",
                            showarrow=False, font=dict(size=9, color="#5d6b7c"))
     return fig
+
+
+def _name_sidebands(fig: Fig, f, a, teeth: tuple[int, int]) -> None:
+    from .sidebands import sideband_peaks
+
+    z1, z2 = int(teeth[0]), int(teeth[1])
+    peaks = sideband_peaks(f, a, z1, z2)
+    for fp, ap, text in peaks:
+        fig.add_annotation(x=fp, y=math.log10(ap), text=text, showarrow=True, arrowhead=0, ax=0, ay=-22,
+                           font=dict(size=10, color="#1f2a36"), bgcolor="rgba(255,255,255,0.8)")
+    if peaks:
+        fig.add_annotation(text=f"f<sub>1</sub> = f<sub>m</sub>/{z1} (pinion), f<sub>2</sub> = f<sub>m</sub>/{z2} "
+                                "(gear): shaft rotation frequencies", x=0.99, y=0.99, xref="paper", yref="paper",
+                           xanchor="right", yanchor="top", showarrow=False, font=dict(size=9, color="#5d6b7c"))
 
 
 def _max_downsample(f, a, max_points: int = MAX_LINE_POINTS):

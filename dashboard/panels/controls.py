@@ -166,9 +166,10 @@ class ControlsPanel:
         h.value = _widget_value(p, value)
 
     def errors_from_table(self, table: bool, why: str) -> None:
-        """The tolerance, grade, seed and New gear set apply to generated errors only: disabled for the table,
-        and their hints say why."""
-        for h in (self.widgets["tolerance_um"], self.grade, self.widgets["seed"], self.new_set):
+        """The tolerance, grade, seed, error spectrum and New gear set apply to generated errors only: disabled
+        for the table, and their hints say why."""
+        for h in (self.widgets["tolerance_um"], self.grade, self.widgets["seed"], self.widgets["error_spectrum"],
+                  self.new_set):
             h.disabled = table
         self.widgets["tolerance_um"].hint = why if table else BY_KEY["tolerance_um"].hint
 

@@ -97,8 +97,9 @@ class PlotsPanel:
                 h.content = content
 
     def draw_point(self, resp, *, show_x: bool = False, show_error: bool, show_contact: bool, flush,
-                   notes=(), badge: str = "", section=None) -> None:
-        """``badge``: the λ₁ / K line for the phase portrait; ``section``: a dense Poincaré section of this point."""
+                   notes=(), badge: str = "", section=None, teeth=None) -> None:
+        """``badge``: the λ₁ / K line for the phase portrait; ``section``: a dense Poincaré section of this point;
+        ``teeth``: (z1, z2) when the whole error spectrum excited it (its sidebands are named)."""
         self.show(self.time, self.decorate("time", F.time_history(resp, show_x=show_x, show_error=show_error,
                                                                    show_contact=show_contact)))
         self.readout.content = _readout([contact_view.readout(resp, F.period_text(resp)), *notes])
@@ -109,7 +110,7 @@ class PlotsPanel:
         phase = F.phase_portrait(resp, badge=badge)
         phase = overlays.section_on_phase(phase, section) if section is not None else phase
         self.show(self.phase, self.decorate("phase", phase))
-        self.show(self.spectrum, self.decorate("spectrum", F.spectrum(resp)))
+        self.show(self.spectrum, self.decorate("spectrum", F.spectrum(resp, teeth=teeth)))
 
     def draw_sweeps(self, runs, *, current_speed: float, refining: bool, point=None, point_label: str = "") -> None:
         """The diagrams; ``point``: the point solve's Response, drawn at its speed (None: it is of another case)."""

@@ -10,7 +10,8 @@ from ..validation import InputError, in_range
 
 MESH_HARMONICS_HELP = ("generated errors: keep only their mesh harmonics (the paper's reduction: the error repeats "
                        "every mesh cycle, as if all teeth were alike) instead of the whole hunting-cycle spectrum "
-                       "with its shaft-order sidebands (default; the tooth-to-tooth differences)")
+                       "with its shaft-order sidebands (default, unless the case's errors.spectrum says \"mesh\"; "
+                       "the tooth-to-tooth differences)")
 
 
 def add_model_arguments(p: argparse.ArgumentParser) -> None:
@@ -36,7 +37,7 @@ def model_from_args(args):
     if args.damping is not None:
         in_range("--damping", args.damping, lo=0.0)
     model = load_model(args.model, torque_Nm=args.torque, damping_ratio=args.damping, errors=args.errors == "on",
-                       full_spectrum=not args.mesh_harmonics_only)
+                       full_spectrum=False if args.mesh_harmonics_only else None)
     if args.smoothing is not None:
         model = model.replace(smoothing=in_range("--smoothing", args.smoothing, lo=0.0, lo_open=True))
     return model

@@ -65,7 +65,7 @@ def run(args) -> int:
     directions = ("forward", "backward") if args.direction == "both" else (args.direction,)
     t0 = time.perf_counter()
     try:
-        res = operating_map(case, torques, speeds, directions=directions, full_spectrum=not args.mesh_harmonics_only,
+        res = operating_map(case, torques, speeds, directions=directions, full_spectrum=not args.mesh_harmonics_only and case.full_spectrum(True),
                             workers=args.workers, scheduler=scheduler)
     except OSError as err:
         if scheduler is None:

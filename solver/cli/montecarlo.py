@@ -99,7 +99,7 @@ def run(args) -> int:
     try:
         res = monte_carlo(base, lambda s: generate_errors(pair, tol, s, options=opts), realizations=n, seed=seed,
                           speeds=speeds, directions=directions, workers=args.workers, scheduler=scheduler,
-                          full_spectrum=not args.mesh_harmonics_only, progress=progress)
+                          full_spectrum=not args.mesh_harmonics_only and case.full_spectrum(True), progress=progress)
     except OSError as err:
         if scheduler is None:
             raise
