@@ -210,3 +210,15 @@ def test_case_error_spectrum_field_round_trips_and_decides_the_default():
         Case.from_dict(d)
     assert case.full_spectrum(True) and not case.replace(error_spectrum="mesh").full_spectrum(True)
     assert load_model("cnh-28-43", full_spectrum=None).error_period_mesh_cycles == 1  # tabulated errors: no effect
+
+
+def test_error_rate_of_a_record_is_the_harmonic_sum():
+    """The dynamic factor's ē' along a long-forcing-period record (the solver's table, one lookup a sample) is
+    the model's harmonic sum on the record's τ, after a lead-in too."""
+    from solver.analysis.dynamic_factor import _error_rate
+
+    model = _many_harmonic_model(ne=512)
+    resp = simulate(model, 1.1)
+    assert resp.transient_periods % 512 != 0  # the record followed a lead-in
+    want = model.error_value(np.asarray(resp.tau), 1.1, derivative=1)
+    assert np.max(np.abs(_error_rate(model, resp) - want)) < 1e-9 * np.abs(want).max()

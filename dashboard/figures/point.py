@@ -186,10 +186,13 @@ def _name_sidebands(fig: Fig, f, a, teeth: tuple[int, int]) -> None:
     from .sidebands import sideband_peaks
 
     z1, z2 = int(teeth[0]), int(teeth[1])
-    peaks = sideband_peaks(f, a, z1, z2)
-    for fp, ap, text in peaks:
-        fig.add_annotation(x=fp, y=math.log10(ap), text=text, showarrow=True, arrowhead=0, ax=0, ay=-22,
-                           font=dict(size=10, color="#1f2a36"), bgcolor="rgba(255,255,255,0.8)")
+    peaks = sorted(sideband_peaks(f, a, z1, z2))  # by frequency: the labels fan out left to right
+    for i, (fp, ap, text) in enumerate(peaks):
+        # the largest sidebands crowd round a mesh harmonic (a few pixels apart): a fan of leader lines, the
+        # labels side by side and on alternate heights
+        fig.add_annotation(x=fp, y=math.log10(ap), text=text, showarrow=True, arrowhead=0, arrowwidth=1,
+                           ax=int(round((i - (len(peaks) - 1) / 2) * 46)), ay=-28 - 18 * (i % 2),
+                           font=dict(size=10, color="#1f2a36"), bgcolor="rgba(255,255,255,0.85)")
     if peaks:
         fig.add_annotation(text=f"f<sub>1</sub> = f<sub>m</sub>/{z1} (pinion), f<sub>2</sub> = f<sub>m</sub>/{z2} "
                                 "(gear): shaft rotation frequencies", x=0.99, y=0.99, xref="paper", yref="paper",

@@ -42,7 +42,7 @@ def mesh_force(model, resp, *, damping: str = "in_contact") -> np.ndarray:
         raise InputError("smoothing", "the mesh force is defined here for the exact dead zone; the tanh-smoothed "
                          "model (Eq. 6) spreads the contact over a transition and has no sharp in-contact test")
     tau, z, speed = np.asarray(resp.tau), np.asarray(resp.z), float(resp.speed)
-    dz = np.asarray(resp.dx) - model.error_value(tau, speed, derivative=1)  # z' = x̄' − ē'
+    dz = np.asarray(resp.dx) - _error_rate(model, resp)  # z' = x̄' − ē'
     kappa = np.where(z < -0.5, model.kappa(tau, speed, backside=True), model.kappa(tau, speed))
     force = kappa * _g(z)
     if damping == "always":
@@ -50,6 +50,23 @@ def mesh_force(model, resp, *, damping: str = "in_contact") -> np.ndarray:
     elif damping == "in_contact":
         force = force + np.where(np.abs(z) > 0.5, 2.0 * model.damping_ratio * dz, 0.0)
     return force
+
+
+def _error_rate(model, resp) -> np.ndarray:
+    """ē' on the record's grid. With thousands of harmonics (the whole hunting-cycle spectrum) the harmonic sum
+    costs H·N (4096 × 115 584 for cnh-28-43: 5 s); the solver's own table of ē' on the coarse grid is used
+    instead, the one the record was made with (solver.simulate starts a record at a whole forcing period, so the
+    grid index is τ/h mod N·N_e)."""
+    from ..integrator import long_forcing, tables
+
+    tau, speed = np.asarray(resp.tau), float(resp.speed)
+    packed = tables(model, speed)
+    n, ne = int(packed[1][0]), int(packed[1][1])
+    if not long_forcing(packed[:6]) or n != int(resp.steps_per_period):
+        return model.error_value(tau, speed, derivative=1)
+    h = float(packed[0][3])
+    idx = np.rint(tau / h).astype(np.int64) % (n * ne)
+    return packed[8][idx, 1]
 
 
 def _peak(values: np.ndarray) -> float:
