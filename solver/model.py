@@ -136,7 +136,9 @@ class Model:
         return dataclasses.replace(self, **changes)
 
     def without_errors(self) -> "Model":
-        return self.replace(error=())
+        """The same gears with perfect teeth: no error, so the forcing repeats every mesh period (N_e = 1; kept at
+        the hunting cycle's N_e the period test would look for multiples of it only, and take 3 such cycles)."""
+        return self.replace(error=(), error_period_mesh_cycles=1)
 
     def to_dict(self) -> dict:
         """The `[dimensionless]` table of a model TOML file."""

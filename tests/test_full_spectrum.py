@@ -222,3 +222,11 @@ def test_error_rate_of_a_record_is_the_harmonic_sum():
     assert resp.transient_periods % 512 != 0  # the record followed a lead-in
     want = model.error_value(np.asarray(resp.tau), 1.1, derivative=1)
     assert np.max(np.abs(_error_rate(model, resp) - want)) < 1e-9 * np.abs(want).max()
+
+
+def test_without_errors_repeats_every_mesh_period():
+    """Perfect teeth force nothing over the hunting cycle: the reference runs of the dashboard ('no errors') get
+    N_e = 1, so their periods are mesh periods (they came out as 64 here, and took the general path's 3 cycles)."""
+    model = _many_harmonic_model().without_errors()
+    assert model.error == () and model.error_period_mesh_cycles == 1
+    assert simulate(model, 1.1).period == 1
