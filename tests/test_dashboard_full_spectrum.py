@@ -45,8 +45,9 @@ def test_point_over_the_hunting_cycle_names_its_sidebands(generated):
     for f, a, text in peaks:  # every name gives back the line's frequency
         k, j, l = shaft_orders(f, 28, 43)
         assert abs(k + j / 28 + l / 43 - f) < 0.25 / 1204 and (j or l) and text == sideband_text(k, j, l)
-    texts = [ann["text"] for ann in figures_point.spectrum(resp, teeth=(28, 43)).layout["annotations"]]
-    assert peaks[0][2] in texts and any("shaft rotation" in t for t in texts)
+    fig = figures_point.spectrum(resp, teeth=(28, 43))
+    texts = [ann["text"] for ann in fig.layout["annotations"]]
+    assert peaks[0][2] in texts and "shaft rotation" in fig.layout["xaxis"]["title"]["text"]
     assert not any("f<sub>1</sub>" in ann.get("text", "")
                    for ann in figures_point.spectrum(resp).layout.get("annotations", []))
 

@@ -193,10 +193,10 @@ def _name_sidebands(fig: Fig, f, a, teeth: tuple[int, int]) -> None:
         fig.add_annotation(x=fp, y=math.log10(ap), text=text, showarrow=True, arrowhead=0, arrowwidth=1,
                            ax=int(round((i - (len(peaks) - 1) / 2) * 40)), ay=-22 - 16 * (i % 3),
                            font=dict(size=10, color="#1f2a36"), bgcolor="rgba(255,255,255,0.85)")
-    if peaks:
-        fig.add_annotation(text=f"f<sub>1</sub> = f<sub>m</sub>/{z1} (pinion), f<sub>2</sub> = f<sub>m</sub>/{z2} "
-                                "(gear): shaft rotation frequencies", x=0.01, y=0.0, xref="paper", yref="paper",
-                           xanchor="left", yanchor="bottom", showarrow=False, font=dict(size=9, color="#5d6b7c"))
+    if peaks:  # the shaft frequencies named in the axis title (the plot's corners hold the axis-cut note)
+        fig.update_layout(xaxis=dict(title=dict(text=f"f / f<sub>mesh</sub>   (f<sub>1</sub> = f<sub>m</sub>/{z1} "
+                                                     f"pinion, f<sub>2</sub> = f<sub>m</sub>/{z2} gear: shaft "
+                                                     "rotation)")))
 
 
 def _max_downsample(f, a, max_points: int = MAX_LINE_POINTS):
