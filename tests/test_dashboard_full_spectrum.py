@@ -47,8 +47,8 @@ def test_point_over_the_hunting_cycle_names_its_sidebands(generated):
         assert abs(k + j / 28 + l / 43 - f) < 0.25 / 1204 and (j or l) and text == sideband_text(k, j, l)
     fig = figures_point.spectrum(resp, teeth=(28, 43))
     texts = [ann["text"] for ann in fig.layout["annotations"]]
-    assert peaks[0][2] in texts and "shaft rotation" in fig.layout["xaxis"]["title"]["text"]
-    assert not any("f<sub>1</sub>" in ann.get("text", "")
+    assert peaks[0][2] in texts and "pinion, gear rotation" in fig.layout["xaxis"]["title"]["text"]
+    assert not any("f<sub>p</sub>" in ann.get("text", "")
                    for ann in figures_point.spectrum(resp).layout.get("annotations", []))
 
 
@@ -57,14 +57,14 @@ def test_sideband_names():
     assert shaft_orders(2 + 3 / 28, 28, 43) == (2, 3, 0)
     assert shaft_orders(1 + 1 / 28 - 1 / 43, 28, 43) == (1, 1, -1)
     assert shaft_orders(0.5, 28, 43) is None  # 14 pinion orders: past MAX_ORDER, left unnamed
-    assert sideband_text(1, 0, -7) == "f<sub>m</sub> − 7f<sub>2</sub>"
-    assert sideband_text(2, 3, 1) == "2f<sub>m</sub> + 3f<sub>1</sub> + f<sub>2</sub>"
-    assert sideband_text(0, -1, 0) == "−f<sub>1</sub>"
+    assert sideband_text(1, 0, -7) == "f<sub>m</sub> − 7f<sub>g</sub>"
+    assert sideband_text(2, 3, 1) == "2f<sub>m</sub> + 3f<sub>p</sub> + f<sub>g</sub>"
+    assert sideband_text(0, -1, 0) == "−f<sub>p</sub>"
     f = np.linspace(0, 2, 2409)
     a = np.full_like(f, 1e-6)
     a[np.argmin(abs(f - 1))] = 1.0  # the mesh harmonic: not a sideband
     a[np.argmin(abs(f - (1 + 2 / 28)))] = 0.1
-    assert [t for _, _, t in sideband_peaks(f, a, 28, 43)] == ["f<sub>m</sub> + 2f<sub>1</sub>"]
+    assert [t for _, _, t in sideband_peaks(f, a, 28, 43)] == ["f<sub>m</sub> + 2f<sub>p</sub>"]
 
 
 def test_periodic_speeds_of_the_hunting_cycle_are_not_iterated(generated):

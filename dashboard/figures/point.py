@@ -156,7 +156,7 @@ def spectrum(resp, *, max_order: float = 4.0, teeth: tuple[int, int] | None = No
     ``SPECTRUM_DECADES`` below the peak (a note says so: the cut is the plot's, not a noise floor).
 
     teeth (z1, z2): the response was excited by the whole hunting-cycle spectrum; its largest sideband lines are
-    named by their shaft orders, k·f_m ± j·f_1 ± l·f_2 (dashboard/figures/sidebands.py)."""
+    named by their shaft orders, k·f_m ± j·f_p ± l·f_g (dashboard/figures/sidebands.py)."""
     shown_as_such = not_data(resp, "Spectrum of x̄")
     if shown_as_such is not None:
         return shown_as_such
@@ -171,18 +171,18 @@ def spectrum(resp, *, max_order: float = 4.0, teeth: tuple[int, int] | None = No
     _layout(fig, title=f"Spectrum of x̄ at Ω = {float(resp.speed):.3f}", xaxis="f / f<sub>mesh</sub>",
             yaxis="amplitude (× 2b)")
     fig.update_layout(yaxis=dict(type="log", exponentformat="power"), showlegend=False)
-    if teeth is not None:
-        _name_sidebands(fig, f, a, teeth)
+    named = teeth is not None and _name_sidebands(fig, f, a, teeth)
     if peak > 0:
         top = math.log10(peak)
-        fig.update_layout(yaxis=dict(range=[top - SPECTRUM_DECADES, top + 0.3]))
+        # named sidebands sit at the top of the spectrum: a decade of headroom keeps their labels under the title
+        fig.update_layout(yaxis=dict(range=[top - SPECTRUM_DECADES, top + (1.3 if named else 0.3)]))
         fig.add_annotation(text=f"axis cut at 10<sup>−{SPECTRUM_DECADES}</sup> × peak (not a noise floor)",
                            x=0.99, y=0.0, xref="paper", yref="paper", xanchor="right", yanchor="bottom",
                            showarrow=False, font=dict(size=9, color="#5d6b7c"))
     return fig
 
 
-def _name_sidebands(fig: Fig, f, a, teeth: tuple[int, int]) -> None:
+def _name_sidebands(fig: Fig, f, a, teeth: tuple[int, int]) -> bool:
     from .sidebands import sideband_peaks
 
     z1, z2 = int(teeth[0]), int(teeth[1])
@@ -191,12 +191,12 @@ def _name_sidebands(fig: Fig, f, a, teeth: tuple[int, int]) -> None:
         # the largest sidebands crowd round a mesh harmonic (a few pixels apart): a fan of leader lines, the
         # labels side by side and on alternate heights
         fig.add_annotation(x=fp, y=math.log10(ap), text=text, showarrow=True, arrowhead=0, arrowwidth=1,
-                           ax=int(round((i - (len(peaks) - 1) / 2) * 40)), ay=-22 - 16 * (i % 3),
+                           ax=int(round((i - (len(peaks) - 1) / 2) * 40)), ay=-18 - 14 * (i % 3),
                            font=dict(size=10, color="#1f2a36"), bgcolor="rgba(255,255,255,0.85)")
     if peaks:  # the shaft frequencies named in the axis title (the plot's corners hold the axis-cut note)
-        fig.update_layout(xaxis=dict(title=dict(text=f"f / f<sub>mesh</sub>   (f<sub>1</sub> = f<sub>m</sub>/{z1} "
-                                                     f"pinion, f<sub>2</sub> = f<sub>m</sub>/{z2} gear: shaft "
-                                                     "rotation)")))
+        fig.update_layout(xaxis=dict(title=dict(text="f / f<sub>mesh</sub> (f<sub>p</sub>, f<sub>g</sub>: pinion, "
+                                                     "gear rotation)")))
+    return bool(peaks)
 
 
 def _max_downsample(f, a, max_points: int = MAX_LINE_POINTS):

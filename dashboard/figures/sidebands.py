@@ -1,9 +1,9 @@
-"""Names for the lines of a response spectrum excited by the whole error spectrum: k·f_m ± j·f_1 ± l·f_2.
+"""Names for the lines of a response spectrum excited by the whole error spectrum: k·f_m ± j·f_p ± l·f_g.
 
 With the hunting-cycle spectrum (N_e = lcm(z1, z2) mesh cycles) the response has lines at multiples of f_m/N_e
-besides the mesh harmonics k·f_m: the shaft-order sidebands a measured gear spectrum shows. f_1 = f_m/z1 and
-f_2 = f_m/z2 are the pinion's and the gear's rotation frequencies, so a line at k + d mesh orders is
-k·f_m + j·f_1 + l·f_2 with j/z1 + l/z2 = d. The name chosen is the one with the fewest shaft orders |j| + |l|
+besides the mesh harmonics k·f_m: the shaft-order sidebands a measured gear spectrum shows. f_p = f_m/z1 and
+f_g = f_m/z2 are the pinion's and the gear's rotation frequencies, so a line at k + d mesh orders is
+k·f_m + j·f_p + l·f_g with j/z1 + l/z2 = d. The name chosen is the one with the fewest shaft orders |j| + |l|
 (up to MAX_ORDER each; a pinion order before a gear order on a tie); a line no such name fits keeps its
 frequency only.
 """
@@ -33,9 +33,9 @@ def shaft_orders(f_mesh_orders: float, z1: int, z2: int) -> tuple[int, int, int]
 
 
 def sideband_text(k: int, j: int, l: int) -> str:
-    """'2f<sub>m</sub> − 3f<sub>1</sub> + f<sub>2</sub>' (plotly's own markup; every part is a number)."""
+    """'2f<sub>m</sub> − 3f<sub>p</sub> + f<sub>g</sub>' (plotly's own markup; every part is a number)."""
     parts = [f"{k if k != 1 else ''}f<sub>m</sub>"] if k else []
-    for n, sub in ((j, "1"), (l, "2")):
+    for n, sub in ((j, "p"), (l, "g")):
         if n:
             sign = "+" if n > 0 else "−"
             mag = abs(n)
