@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 from .manufacturing.tolerance import GearTolerance
-from .gears.geometry import Gear, GearPair
+from .gears.geometry import Gear
+from .gears.pair import GearPair
 from .gears.relief import Relief
 from .gears.stiffness import MeshStiffness, StiffnessOptions, mesh_stiffness
 from .model import Model, from_physical

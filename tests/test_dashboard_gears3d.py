@@ -14,7 +14,8 @@ def _table1_pair():
 
         return load_case("cnh-28-43").pair
     except Exception:  # presets not landed yet: Table 1's drawing data (reading notes: a = 111.0 mm)
-        from solver.gears.geometry import Gear, GearPair
+        from solver.gears.geometry import Gear
+        from solver.gears.pair import GearPair
 
         kw = dict(module_m=3e-3, pressure_angle_deg=20, face_width_m=0.02, rack_tip_radius_m=0.9e-3,
                   bore_diameter_m=0.04, youngs_modulus_Pa=206e9, poisson_ratio=0.3)

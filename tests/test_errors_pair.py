@@ -5,7 +5,8 @@ import pytest
 from solver.manufacturing.generate import generate_errors, generate_errors_on_path
 from solver.manufacturing.glue import kcharts_for_pair, path_for_pair
 from solver.manufacturing.tolerance import GearTolerance
-from solver.gears.geometry import Gear, GearPair
+from solver.gears.geometry import Gear
+from solver.gears.pair import GearPair
 from solver.gears.relief import Relief
 from solver.validation import InputError
 

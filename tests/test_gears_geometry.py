@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from solver.case_io import load_case
-from solver.gears.geometry import Gear, GearPair, inv
+from solver.gears.geometry import Gear, inv
+from solver.gears.pair import GearPair
 from solver.gears.outline import gear_outline, root_half_angle, tooth_half_profile
 from solver.gears.relief import Relief
 from solver.validation import InputError

@@ -7,7 +7,8 @@ import pytest
 
 from solver.case_io import load_case
 from solver.gears.compliance import pair_compliance, torsion_compliance
-from solver.gears.geometry import Gear, GearPair
+from solver.gears.geometry import Gear
+from solver.gears.pair import GearPair
 from solver.gears.ltca import corner_gap, mesh_table, solve
 from solver.gears.stiffness import StiffnessOptions, backside_phase, fourier, mesh_stiffness
 

@@ -25,7 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..validation import InputError
-from .geometry import Gear, GearPair
+from .geometry import Gear
+from .pair import GearPair
 from .outline import root_half_angle, tooth_half_profile
 
 # Sainsot et al. (2004): X* = A/θ_f² + B h² + C h/θ_f + D/θ_f + E h + F  (rows L*, M*, P*, Q*)

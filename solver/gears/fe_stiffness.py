@@ -28,7 +28,7 @@ import numpy as np
 from ..validation import InputError, in_range, integer
 from .compliance import contact_terms
 from .fe import GearInfluence, gear_influence
-from .geometry import GearPair
+from .pair import GearPair
 from .ltca import solve
 from .stiffness import MeshStiffness, StiffnessOptions, _table, stiffness_result
 

@@ -11,7 +11,8 @@ import os
 import time
 
 from .fe_stiffness import FeOptions, _influences, fe_mesh_stiffness
-from .geometry import Gear, GearPair
+from .geometry import Gear
+from .pair import GearPair
 from .paper_table import PAPER, paper_derived
 from .stiffness import StiffnessOptions, mesh_stiffness
 

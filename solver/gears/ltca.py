@@ -19,7 +19,7 @@ import numpy as np
 
 from ..validation import InputError, in_range, integer
 from .compliance import pair_compliance, torsion_compliance
-from .geometry import GearPair
+from .pair import GearPair
 
 
 # Weber's and Hertz's line-contact formulas hold for a contact band narrow against the tooth thickness.

@@ -18,7 +18,7 @@ import numpy as np
 from ..model import equivalent_mass
 from ..validation import InputError, in_range, integer, no_unknown_keys
 from .compliance import BODY_TORSION, CONTACT_LAWS
-from .geometry import GearPair
+from .pair import GearPair
 from .ltca import MeshTable, mesh_table, solve
 
 

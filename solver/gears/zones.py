@@ -55,7 +55,7 @@ def _cycle_position(pair, s_m: float) -> float:
 def relief_marks(pair) -> list[tuple[float, str]]:
     """[(u, label)]: mesh positions where a pair's contact point reaches a relief start (tip or root, each gear).
 
-    Pinion roll ξ1 ↔ s = r_b1 ξ1; gear roll ξ2 ↔ s = T1T2 − r_b2 ξ2 (geometry.GearPair.roll_deg inverted).
+    Pinion roll ξ1 ↔ s = r_b1 ξ1; gear roll ξ2 ↔ s = T1T2 − r_b2 ξ2 (pair.GearPair.roll_deg inverted).
     """
     out = []
     for which, gear in enumerate((pair.pinion, pair.gear)):

@@ -1,4 +1,4 @@
-"""Glue from the gear geometry (solver.gears.geometry.GearPair) and the Case to the error generator's plain numbers."""
+"""Glue from the gear geometry (solver.gears.pair.GearPair) and the Case to the error generator's plain numbers."""
 from __future__ import annotations
 
 from ..validation import InputError
@@ -14,7 +14,7 @@ def path_for_pair(pair) -> MeshPath:
                         base_pitch_m=pair.base_pitch_m, backlash_m=pair.backlash_loa_m,
                         tip_roll_deg=tuple(pair.tip_roll_deg))
     except AttributeError as err:
-        raise InputError("pair", f"must be a solver.gears.geometry.GearPair ({err})") from None
+        raise InputError("pair", f"must be a solver.gears.pair.GearPair ({err})") from None
 
 
 def reliefs_for_pair(pair):
