@@ -135,7 +135,9 @@ def run_jobs(jobs: list, *, workers: int | None = None, scheduler: str | None = 
 
     Locally the first two jobs run in-process; the second one's time (the first includes loading the compiled
     kernels) estimates the rest. If the rest would take less than the pool's start-up would save
-    (pool_startup_s · w/(w − 1)), everything stays in-process; pool_startup_s = 0 always uses the pool.
+    (pool_startup_s · w/(w − 1)), everything stays in-process; pool_startup_s = 0 always uses the pool. A first
+    job longer than that goes to the pool at once (a whole-spectrum sweep takes seconds: a second serial probe
+    would leave the other cores idle for one more job).
     """
     job_fn = fn or run_sweep_job
     total = len(jobs)
@@ -162,13 +164,16 @@ def run_jobs(jobs: list, *, workers: int | None = None, scheduler: str | None = 
     workers = min(workers, total)
     first = 0
     if workers > 1 and pool_startup_s > 0:
+        pays = pool_startup_s * workers / (workers - 1)
         for i in range(min(2, total)):
             t0 = time.perf_counter()
             out[i] = job_fn(jobs[i])
             done, first = done + 1, i + 1
             tick()
+            if time.perf_counter() - t0 >= pays:  # one job alone outweighs the pool's start: no second probe
+                break
         estimate_s = (time.perf_counter() - t0) * (total - first)
-        if estimate_s < pool_startup_s * workers / (workers - 1):
+        if estimate_s < pays:
             workers = 1
     if workers <= 1 or total - first <= 1:
         for i in range(first, total):
