@@ -1,10 +1,13 @@
 """Benchmark: a 100-realisation Monte Carlo of 200-speed sweeps (forward and backward) on the Table 1 preset.
 
-Target (issue 4): <= 10 s on this machine's 2 cores. Baseline, measured in the same run: the same Monte Carlo in one
-process, serially, on a subset of realisations, scaled to 100. Prints the times and their ratio, the error-generation
-cost, and the statistics (which must not depend on the worker count: checked on the subset).
+The sweeps are excited by each realisation's whole hunting-cycle spectrum (the Monte Carlo's default; target
+<= 60 s on this machine's 2 cores) or, with --mesh-harmonics-only, by its mesh harmonics (the paper's reduction;
+target <= 10 s). Baseline, measured in the same run: the same Monte Carlo in one process, serially, on a subset of
+realisations, scaled to 100. Prints the times and their ratio, the error-generation cost, and the statistics (which
+must not depend on the worker count: checked on the subset).
 
     .venv/bin/python benchmarks/bench_errors.py [--realizations 100] [--subset 10] [--workers N]
+        [--mesh-harmonics-only]
 """
 from __future__ import annotations
 
@@ -26,7 +29,10 @@ def main() -> int:
     ap.add_argument("--realizations", type=int, default=100)
     ap.add_argument("--subset", type=int, default=10, help="realisations of the serial baseline")
     ap.add_argument("--workers", type=int, default=None, help="default: all cores")
+    ap.add_argument("--mesh-harmonics-only", action="store_true", help="the paper's reduction (N_e = 1)")
     args = ap.parse_args()
+    full_spectrum = not args.mesh_harmonics_only
+    target_s = 60.0 if full_spectrum else 10.0
 
     from solver.case_io import load_case
     from solver.manufacturing.generate import generate_errors
@@ -46,17 +52,18 @@ def main() -> int:
     t_gen = time.perf_counter() - t
 
     t = time.perf_counter()
-    serial = monte_carlo(base, make, realizations=args.subset, speeds=speeds, workers=1)
+    serial = monte_carlo(base, make, realizations=args.subset, speeds=speeds, workers=1, full_spectrum=full_spectrum)
     t_serial = time.perf_counter() - t
     t_baseline = t_serial * args.realizations / args.subset
 
     workers = args.workers or os.cpu_count() or 1
     t = time.perf_counter()
-    full = monte_carlo(base, make, realizations=args.realizations, speeds=speeds, workers=workers)
+    full = monte_carlo(base, make, realizations=args.realizations, speeds=speeds, workers=workers,
+                       full_spectrum=full_spectrum)
     t_full = time.perf_counter() - t
     t = time.perf_counter()
     pooled = monte_carlo(base, make, realizations=args.realizations, speeds=speeds, workers=workers,
-                         pool_startup_s=0.0)
+                         pool_startup_s=0.0, full_spectrum=full_spectrum)
     t_pool = time.perf_counter() - t
     same = np.array_equal(full.max_x[:args.subset], serial.max_x) and np.array_equal(full.max_x, pooled.max_x)
 
@@ -66,9 +73,10 @@ def main() -> int:
           f"({1e3 * t_gen / args.realizations:.1f} ms each)")
     print(f"baseline, serial in-process: {args.subset} realisations in {t_serial:.2f} s -> {t_baseline:.2f} s for "
           f"{args.realizations} (scaled)")
-    n = f"{args.realizations} realisations x 2 directions x 200 speeds"
+    n = (f"{args.realizations} realisations x 2 directions x 200 speeds, "
+         f"{'whole hunting-cycle spectrum' if full_spectrum else 'mesh harmonics'}")
     print(f"monte carlo, default (up to {workers} workers, in-process when the pool would not pay): {n} in "
-          f"{t_full:.2f} s (target <= 10 s on 2 cores): {'OK' if t_full <= 10 else 'OVER'}; "
+          f"{t_full:.2f} s (target <= {target_s:g} s on 2 cores): {'OK' if t_full <= target_s else 'OVER'}; "
           f"ratio baseline/this {t_baseline / t_full:.2f}x")
     print(f"monte carlo, {workers} worker processes forced: {t_pool:.2f} s; ratio baseline/this "
           f"{t_baseline / t_pool:.2f}x")
