@@ -1,8 +1,8 @@
 """The dashboard's operating map job (runs in a solver lane's process): solver.analysis.operating_map over the
 torques and speeds of a MapRequest, one torque at a time in that process, with progress and cancellation.
 
-Named assumption: the dashboard's map excites with the errors as the rest of the dashboard does (the paper's
-mesh harmonics, N_e = 1); `python -m solver map` runs the full spectrum by default (docs/maps.md).
+The map excites with the errors as the rest of the dashboard does: generated errors with the whole hunting-cycle
+spectrum unless the case's *Error spectrum* says mesh harmonics (solver.case.ERROR_SPECTRA; docs/maps.md).
 """
 from __future__ import annotations
 
@@ -34,4 +34,4 @@ def operating_map_job(req: MapRequest, ctx=None):
 
     speeds = np.linspace(req.start, req.stop, req.points)
     return operating_map(req.spec, np.asarray(req.torques_Nm, float), speeds, directions=("forward", "backward"),
-                         full_spectrum=False, workers=1, progress=progress)
+                         full_spectrum=req.spec.full_spectrum(True), workers=1, progress=progress)
