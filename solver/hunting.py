@@ -10,9 +10,10 @@ turning-point code needs are not stored: rk4.sub_offset computes them on demand 
 Transient (hunting_solve). With the damping of gears (ζ ~ 0.01) a forcing period of N_e ~ 10³ mesh periods damps
 a disturbance by e^(−2πζN_e/Ω) ~ 1e-30: one period from any start is the transient, and the next one is already
 the steady orbit. Less than one period does: a lead-in of K mesh periods ending at forcing phase 0 (lead_periods,
-K ≈ 440·Ω for ζ = 0.01) brings any start within tol, so the first record usually closes. So every forcing period is integrated as a steady record, with its tangent J: if the period
-map's residual g = P(s) − s is below tol, and so is the affine estimate of the start's distance from the fixed
-point, (I − J)⁻¹g, the record is the steady response. Where damping is weak (a multiplier near the unit circle)
+K ≈ 440·Ω for ζ = 0.01) brings any start within tol, so the first record usually closes. Every forcing period
+is integrated as a steady record, with its tangent J: if the period map's residual g = P(s) − s is below tol,
+and so is the affine estimate of the start's distance from the fixed point, (I − J)⁻¹g, the record is the
+steady response. Where damping is weak (a multiplier near the unit circle)
 Newton's iteration s ← s + (I − J)⁻¹g is run on the side, accepted only if a record closes within tol and is
 stable; the plain trajectory goes on otherwise, so a response that never settles is recorded exactly as the
 plain transient would have (after `cap` mesh periods). Assumption: a periodic response has the forcing period
@@ -132,8 +133,10 @@ def lead_periods(A, par, ipar, tol, rate):
     The decay per mesh period is the spectral radius ρ of the drive-contact regime's mesh-period map (the product
     of the coarse-step matrices A[2, 0…N−1]): e^(−πc/Ω) from the damping alone, slower near a parametric
     resonance, where one multiplier grows as the other shrinks (K ≈ 440·Ω for ζ = 0.01, tol = 1e-9, away from
-    it). Assumption: the drive regime sets the decay; where contact loss makes the period map contract more
-    slowly, the first record does not close and the forcing periods go on as without a lead-in."""
+    it). With contact loss the period map contracts more slowly (free flight has no stiffness): ``rate``, the
+    decay per mesh period measured on a neighbouring speed's record (a sweep's previous speed; 0: none), is used
+    when it is slower. Assumption: these two bound the decay; where they do not, the first record does not close
+    and the forcing periods go on as without a lead-in."""
     n, ne = ipar[0], ipar[1]
     if par[0] <= 0.0 or par[4] > 0.0:  # undamped, or the smoothed equation (no regime tables): no lead-in
         return 0
