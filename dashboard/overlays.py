@@ -81,3 +81,31 @@ def section_on_phase(fig, section):
         if r is not None:
             fig.update_layout(**{axis: dict(range=[min(r[0], float(v.min())), max(r[1], float(v.max()))])})
     return fig
+
+
+# The presenter's pointer ("Point at Ω"): Okabe–Ito sky blue, which no diagram uses (forward blue, backward
+# vermillion, the regimes green / orange / vermillion / purple, the point solve black) and which stays apart from
+# them with the common colour-vision deficiencies; translucent, under the curves, so the data stays readable.
+POINTER_FILL, POINTER_EDGE = "#56B4E9", "#0b4f7a"
+POINTER_OPACITY = 0.45
+POINTER_BAND_FRACTION = 0.03  # of the swept speed range: ~10 px on a 330 px plot area, wider on a wide one
+
+
+def pointer_on_diagram(fig, speed: float, lo: float, hi: float):
+    """A band at ``speed`` across the whole plot height, edged, with an "Ω = …" tag at its top.
+
+    The band is clipped to the swept range ``lo``…``hi`` (a shape in data coordinates counts in plotly's
+    autorange: unclipped, pointing at the range's end would widen the axis and move the curves). Only layout
+    shapes and an annotation: no trace, so the legend and its margin stay as they are."""
+    speed, lo, hi = float(speed), float(min(lo, hi)), float(max(lo, hi))
+    half = 0.5 * POINTER_BAND_FRACTION * max(hi - lo, 1e-6)
+    x0, x1 = max(lo, speed - half), min(hi, speed + half)
+    fig.layout.setdefault("shapes", []).append(
+        {"type": "rect", "xref": "x", "yref": "paper", "x0": x0, "x1": x1, "y0": 0, "y1": 1,
+         "fillcolor": POINTER_FILL, "opacity": POINTER_OPACITY, "line": {"color": POINTER_EDGE, "width": 1.5},
+         "layer": "below"})
+    fig.layout.setdefault("annotations", []).append(
+        {"text": f"<b>Ω = {speed:.3f}</b>", "x": speed, "xref": "x", "y": 1.0, "yref": "paper",
+         "xanchor": "center", "yanchor": "top", "showarrow": False, "font": {"size": 11, "color": "#000000"},
+         "bgcolor": POINTER_FILL, "bordercolor": POINTER_EDGE, "borderwidth": 1.5, "borderpad": 2})
+    return fig

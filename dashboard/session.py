@@ -114,7 +114,8 @@ class Session:
         self.saved = SavedView(gui, store=SavedSettings() if saved is None else saved, state=self.state,
                                library=library, post=self.inbox.post, allowed=self._allowed, use_case=self._use_case)
         self.plots = PlotsPanel(gui, speed=settings.speed, on_goto_speed=self._user_goto_speed,
-                                on_section=self._user_section)
+                                on_section=self._user_section, on_pointer=self._user_pointer,
+                                sweep_range=(settings.sweep_start, settings.sweep_stop))
         self.presentation = Presentation(gui, self.plots, on=present, on_toggle=self._user_present)
         self.gears = gears if gears is not None else GearScene(scene, atomic=atomic)
         self.gears.animate = animation
@@ -195,6 +196,15 @@ class Session:
     def _user_goto_speed(self, speed, client) -> None:
         if self._allowed(client):
             self.inbox.post(self._goto_speed, speed)
+
+    def _user_pointer(self, client) -> None:
+        """The presenter's "Point at Ω" (panels/pointer.py): the diagrams redrawn with the band, no solve. A
+        refused change puts every copy back to what is shown."""
+        pointer = self.plots.pointer
+        if self._allowed(client):
+            self.inbox.post(lambda: self.plots.point_at(pointer.read()))
+        else:
+            self.inbox.post(lambda: pointer.show(self.plots.pointing))
 
     def _allowed(self, client) -> bool:
         """A viewer without control (the wire guard drops its updates before they get here): put the widgets
@@ -392,6 +402,8 @@ class Session:
         self.state.settings = s  # the sweep settings it ran with are the accepted ones now
         req = SweepRequest(case, s.sweep_start, s.sweep_stop, s.sweep_points, s.sweep_direction, s.sweep_reference)
         self.state.sweep_refining = True
+        self.plots.pointer.set_range(s.sweep_start, s.sweep_stop)
+        self.plots.point_at(self.plots.pointer.read())  # a pointer off the new range sits on its edge
         self.refusals.clear()
         self.status.set(sweep="Diagrams: sweep: queued")
         self.plots.set_busy("sweep", True)

@@ -12,6 +12,7 @@ from .. import contact_view, overlays
 from .. import figures as F
 from ..figures.style import SCREEN
 from ..plain_text import plain_html
+from .pointer import PointerControls
 from .section import SectionControls
 
 _PLOT_CONFIG = {"displayModeBar": False}
@@ -25,8 +26,13 @@ class PlotsPanel:
         on_goto_speed: ``on_goto_speed(speed, client)`` for a picker's choice (viser's callback threads).
     """
 
-    def __init__(self, gui, *, speed: float, on_goto_speed, on_section=None):
+    def __init__(self, gui, *, speed: float, on_goto_speed, on_section=None, on_pointer=None,
+                 sweep_range=(0.5, 2.5)):
         self.on_goto_speed = on_goto_speed
+        # the presenter's pointer on the diagrams (panels/pointer.py): drawn over the figures as built
+        self.pointer = PointerControls(on_change=on_pointer or (lambda client: None), lo=sweep_range[0],
+                                       hi=sweep_range[1])
+        self.pointing: float | None = None  # the speed the band is drawn at, None: no band
         self.style = SCREEN  # dashboard/figures/style.py; set_style() redraws in another one
         self._built: dict = {}  # id(handle) -> (handle, its figure as built, unstyled): a style change redraws it
         self.decorate = lambda key, fig: fig  # the design review's units and baseline ghost (session_review.py)
@@ -53,10 +59,12 @@ class PlotsPanel:
             self.af = gui.add_plotly(F.empty("Amplitude–frequency"), aspect=0.62, config=_PLOT_CONFIG)
             self.sweep_note = gui.add_html(_readout([]))
             af_picker = self._speed_picker(gui, speed)
+            self.pointer.add(gui)
         with sweeps.add_tab("Bifurcation"):
             self.badges["sweep"].append(gui.add_html(_badge(True)))
             self.bif = gui.add_plotly(F.empty("Bifurcation diagram"), aspect=0.62, config=_PLOT_CONFIG)
             bif_picker = self._speed_picker(gui, speed)
+            self.pointer.add(gui)
         self.sweep_panel = sweeps
         sweeps.dock_below(point)
         self.pickers = (af_picker, bif_picker)  # (speed box, Go button, notable speeds) each
@@ -86,7 +94,7 @@ class PlotsPanel:
         return num, go, notable
 
     def handles(self) -> list:
-        return [h for picker in self.pickers for h in picker] + self.section.handles()
+        return [h for picker in self.pickers for h in picker] + self.section.handles() + self.pointer.handles()
 
     # --- drawing (the session's thread) ---
     def set_busy(self, lane: str, busy: bool, text: str = "") -> None:
@@ -128,7 +136,28 @@ class PlotsPanel:
     def show(self, handle, fig) -> None:
         """Draw ``fig`` on ``handle`` (any plot of the page: the design review's tabs too) in the current style."""
         self._built[id(handle)] = (handle, fig)
-        handle.figure = self.style.apply(copy.deepcopy(fig)) if not self.style.is_screen else fig
+        self._draw(handle, fig)
+
+    def _draw(self, handle, fig) -> None:
+        """The figure as built, with the pointer's band on the diagrams, in the current style."""
+        pointed = self.pointing is not None and (handle is self.af or handle is self.bif) and bool(fig.data)
+        if pointed:  # on a copy of the layout: the figure as built stays without it
+            built, fig = fig, F.Fig()
+            fig.data, fig.layout = built.data, copy.deepcopy(built.layout)
+            overlays.pointer_on_diagram(fig, self.pointing, self.pointer.lo, self.pointer.hi)
+        if self.style.is_screen:
+            handle.figure = fig
+        else:  # the style changes traces too: a deep copy (the layout is a copy already when pointed)
+            handle.figure = self.style.apply(copy.deepcopy(fig))
+
+    def point_at(self, speed: float | None) -> None:
+        """The pointer's band at ``speed`` on both diagrams (None: cleared); the figures as built, no solve."""
+        if speed == self.pointing:
+            return
+        self.pointing = speed
+        for handle in (self.af, self.bif):
+            if id(handle) in self._built:
+                self._draw(handle, self._built[id(handle)][1])
 
     def plot_handles(self) -> dict:
         """Tab label -> plotly handle, in tab order."""
@@ -142,7 +171,7 @@ class PlotsPanel:
             if id(handle) not in self._built:  # still the "waiting" placeholder
                 self._built[id(handle)] = (handle, handle.figure)
         for handle, fig in self._built.values():
-            handle.figure = style.apply(copy.deepcopy(fig))
+            self._draw(handle, fig)
 
     def set_sweep_note(self, note: str) -> None:
         content = _readout([note] if note else [])
