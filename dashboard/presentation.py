@@ -16,6 +16,7 @@ import html
 from dataclasses import dataclass
 
 from .figures.style import PRESENT, SCREEN
+from .panels.phone import PHONE_MAX_PX
 
 LABEL = "Presentation mode"
 
@@ -40,7 +41,7 @@ class Layout:
 SCREEN_LAYOUT = Layout(False, 360, 470, {"Time history": 0.62, "Phase portrait": 0.8, "Spectrum": 0.62,
                                          "Amplitude–frequency": 0.62, "Bifurcation": 0.62})
 PRESENT_LAYOUT = Layout(True, 420, 430, {"Time history": 0.56, "Phase portrait": 0.56, "Spectrum": 0.56,
-                                         "Amplitude–frequency": 1.05, "Bifurcation": 1.05})
+                                         "Amplitude–frequency": 0.95, "Bifurcation": 0.95})
 
 # viser's "expand plot" modal (Mantine size xl, 780 px) made nearly full screen: as wide as the window allows while
 # the plot (height = width × its aspect) still fits the window's height; the aspect is read off the plot in the
@@ -53,6 +54,31 @@ _EXPAND_JS = ("if(!window.__spurdynExpand){window.__spurdynExpand=1;setInterval(
               "if(Math.abs(parseFloat(m.style.flexBasis||0)-w)>2){m.style.flex='0 0 '+w+'px';m.style.maxWidth='none';}"
               "});},300);}")
 EXPAND_HTML = f'<img alt="" src="data:," style="display:none" onerror="{html.escape(_EXPAND_JS, quote=True)}">'
+
+# The panels scale with the window (presentation mode, windows wider than the phone layout's). viser docks a
+# panel at a width in pixels (set_width), written inline on its dock region, the region's column box and the
+# canvas inset; a stylesheet rule marked !important wins over an inline style, so these rules give the two docked
+# regions a width in vw (the canvas between them follows: its inset is the same variables; viser's plotly
+# component re-renders a plot when its box changes width). Hooks are viser 1.1.1's own data attributes
+# (data-dock-root, data-dock-region), not its generated class names. The width is capped by the window's height
+# too (vh), so a wide, short window does not get plots taller than it. At 1280×720 the result is the pixel
+# layout of before (474 + 434 px, the 3D view 372 px between). A user cannot drag these widths while the rule holds.
+LEFT_VW, LEFT_VH = 37.0, 65.8  # the controls over the point plots
+RIGHT_VW, RIGHT_VH = 34.0, 60.4  # the diagrams with their speed picker and pointer
+MIN_PX, MAX_PX = 360, 1100
+_ROOT, _REGION = "[data-dock-root]", "[data-dock-root] > [data-dock-region={edge}]"
+_SCALE_CSS = (
+    f"@media (min-width: {PHONE_MAX_PX + 1}px) {{"
+    f":root{{--spurdyn-left:clamp({MIN_PX}px, min({LEFT_VW}vw, {LEFT_VH}vh), {MAX_PX}px);"
+    f"--spurdyn-right:clamp({MIN_PX}px, min({RIGHT_VW}vw, {RIGHT_VH}vh), {MAX_PX}px)}}"
+    + "".join(
+        f"{_REGION.format(edge=edge)}, {_ROOT} > div:has(+ [data-dock-region={edge}])"
+        f"{{width:var(--spurdyn-{edge})!important}}"
+        f"{_REGION.format(edge=edge)} > div > div[style*='flex-shrink: 0']{{width:100%!important}}"
+        for edge in ("left", "right"))
+    + f"{_ROOT} > div:first-child{{left:var(--spurdyn-left)!important;right:var(--spurdyn-right)!important}}"
+    "}")
+SCALE_HTML = f"<style>{_SCALE_CSS}</style>"
 
 
 class Presentation:
@@ -70,6 +96,7 @@ class Presentation:
         self.toggle = gui.add_checkbox(LABEL, on, hint="large text, thick lines, colour-blind-safe colours, "
                                                         "a layout for a 1280×720 projector")
         self._expand = gui.add_html(EXPAND_HTML)
+        self._scale = gui.add_html("")  # the panels' widths in vw while presentation mode is on
         self.on = False  # the panels start in the screen layout (app.py, PlotsPanel)
         self.apply(on)
 
@@ -90,6 +117,7 @@ class Presentation:
             handle.aspect = layout.aspects[label]
         self.plots.set_style(PRESENT if on else SCREEN)
         self.place(layout)
+        self._scale.content = SCALE_HTML if on else ""
 
     def place(self, layout: Layout) -> None:
         main, point, sweeps = self.gui.main_panel, self.plots.point_panel, self.plots.sweep_panel

@@ -8,8 +8,14 @@ viser's own elements, found by structure, not by its generated class names:
 
 * the sheet (the floating Paper holding the scroll area) spans the top ``SHEET_VH`` of the window, the 3D canvas
   the rest below it;
-* in the sheet, the column that holds the controls and the plot sections shows the sections only (view-only: a
-  phone in a lecture watches; the controls stay on the presenter's machine), the plots first;
+* in the sheet, the column that holds the controls and the plot sections shows the status block and the sections
+  only (view-only: a phone in a lecture watches; the controls stay on the presenter's machine), then the plots;
+* text readable at arm's length on a 390 px screen: the status block and the lines above and under the plots
+  (``data-spurdyn-status`` / ``data-spurdyn-line``, set by panels/status.py and panels/plots.py) at
+  ``TEXT_PX``, and a plot's tick labels at least ``TICK_PX`` (the screen style draws them at 8–11 px; CSS over
+  plotly's inline size, so only the sizes below it are named: presentation mode's 16–18 px stay). plotly places
+  the labels for its own size; 1–4 px more fits the margins it left (looked at 390×844). Not the time history's
+  contact strip (``y2tick``: three labels in a ~17 px strip overlap at any readable size; they stay as built);
 * a constant script opens each plot section once (viser starts them collapsed on a phone; the reader may close
   one again).
 
@@ -24,6 +30,8 @@ import html
 
 PHONE_MAX_PX = 600
 SHEET_VH = 62
+TEXT_PX, TICK_PX = 14, 12.5
+_SMALL_FONTS = ", ".join(f'[style*="font-size: {n}"]' for n in (7, 8, 9, 10, 11))  # 7…11.x px (not 1x px)
 
 _SHEET = "div.mantine-Paper-root:has(> div > .mantine-ScrollArea-root)"
 _COLUMN = f"{_SHEET} div:has(> div > .mantine-Tabs-root)"  # the controls' grid and the plot sections' block
@@ -37,7 +45,12 @@ _CSS = (
     f"div:has(> canvas):not(.mantine-Paper-root *){{position:fixed!important;left:0!important;"
     f"top:{SHEET_VH}vh!important;width:100vw!important;"
     f"height:{100 - SHEET_VH}vh!important}}"
-    f"{_COLUMN} > *:not(:has(> .mantine-Tabs-root)){{display:none!important}}"
+    f"{_COLUMN} > *:not(:has(> .mantine-Tabs-root)):not(:has([data-spurdyn-status])){{display:none!important}}"
+    # in the controls' block: the status only
+    f"div:has(> div > [data-spurdyn-status]) > *:not(:has(> [data-spurdyn-status])){{display:none!important}}"
+    f"[data-spurdyn-status], [data-spurdyn-line]{{font-size:{TEXT_PX}px!important}}"
+    "[data-spurdyn-status] span{font-size:1em!important}"
+    f".js-plotly-plot g:is(.xtick, .ytick) text:is({_SMALL_FONTS}){{font-size:{TICK_PX}px!important}}"
     "}"
 )
 _JS = (

@@ -94,7 +94,8 @@ class PlotsPanel:
         return num, go, notable
 
     def handles(self) -> list:
-        return [h for picker in self.pickers for h in picker] + self.section.handles() + self.pointer.handles()
+        pickers = [h for picker in self.pickers for h in picker]
+        return pickers + self.section.handles() + self.pointer.handles()
 
     # --- drawing (the session's thread) ---
     def set_busy(self, lane: str, busy: bool, text: str = "") -> None:
@@ -197,12 +198,13 @@ class PlotsPanel:
 
 def _badge(busy: bool, text: str = "") -> str:
     if busy:
-        return ('<div style="height:1.3em;font-size:0.8em;color:#b36b00">'
+        return ('<div data-spurdyn-line style="height:1.3em;font-size:0.8em;color:#b36b00">'
                 '<b>updating…</b></div>')
-    return f'<div style="height:1.3em;font-size:0.8em;color:#888">{plain_html(text) or "&nbsp;"}</div>'
+    return (f'<div data-spurdyn-line style="height:1.3em;font-size:0.8em;color:#888">'
+            f'{plain_html(text) or "&nbsp;"}</div>')
 
 
 def _readout(lines) -> str:
     """Plain-text lines under a plot; two lines' height always (nothing under it moves)."""
     body = "<br>".join(plain_html(x) for x in lines) or "&nbsp;"
-    return f'<div style="min-height:2.6em;font-size:0.85em;line-height:1.3em">{body}</div>'
+    return f'<div data-spurdyn-line style="min-height:2.6em;font-size:0.85em;line-height:1.3em">{body}</div>'

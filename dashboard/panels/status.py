@@ -45,7 +45,8 @@ class StatusLine:
         msg, key = self.message()
         color = {"input_error": "#b3261e", "error": "#b3261e"}.get(key, "#7a5a00")
         small = " · ".join(x for x in (p["presenter"], p["ready"]) if x)
-        return (f'<div style="height:{HEIGHT_EM}em;overflow-y:auto;line-height:1.45em;font-size:0.9em">'
+        return (f'<div data-spurdyn-status style="height:{HEIGHT_EM}em;overflow-y:auto;line-height:1.45em;'
+                f'font-size:0.9em">'
                 f"<b>Status:</b> {plain_html(head)}<br>{plain_html(p['sweep']) or '&nbsp;'}<br>"
                 f'<span style="color:{color}">{plain_html(msg) or "&nbsp;"}</span><br>'
                 f'<span style="color:#777;font-size:0.85em">{plain_html(small) or "&nbsp;"}</span></div>')
