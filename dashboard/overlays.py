@@ -84,11 +84,11 @@ def section_on_phase(fig, section):
 
 
 # The presenter's pointer ("Point at Ω"): Okabe–Ito sky blue, which no diagram uses (forward blue, backward
-# vermillion, the regimes green / orange / vermillion / purple, the point solve black) and which stays apart from
-# them with the common colour-vision deficiencies; translucent, under the curves, so the data stays readable.
+# vermillion, the regimes green / orange / vermillion / purple, the point solve black) and which stays apart
+# from them with the common colour-vision deficiencies; translucent, under the curves, so the data stays readable.
 POINTER_FILL, POINTER_EDGE = "#56B4E9", "#0b4f7a"
 POINTER_OPACITY = 0.45
-POINTER_BAND_FRACTION = 0.03  # of the swept speed range: ~10 px on a 330 px plot area, wider on a wide one
+POINTER_BAND_FRACTION = 0.04  # of the swept speed range: ~13 px on a 330 px plot area, wider on a wide one
 
 
 def pointer_on_diagram(fig, speed: float, lo: float, hi: float):

@@ -75,3 +75,37 @@ def test_a_report_keeps_only_known_tabs_and_titles():
         assert f.parse("#\"]);alert(1)//") == ((), "")
     finally:
         f.close()
+
+
+def _diagram_json(client, title: str) -> str:
+    plots = [c for c in client.components.values() if c.type == "GuiPlotlyMessage"
+             and vc.plot_title(str(c.props.get("_plotly_json_str", ""))).startswith(title)]
+    return str(plots[0].props["_plotly_json_str"]) if plots else ""
+
+
+def test_the_presenters_pointer_reaches_every_viewer_and_a_viewers_is_dropped(room):
+    """"Point at Ω" over the wire: shared inputs, so a viewer's tick is dropped by the guard; the presenter's band
+    arrives on every page's diagrams (followers or not) and goes when unticked."""
+    from dashboard.overlays import POINTER_FILL
+    from dashboard.panels.pointer import POINT_LABEL, SPEED_LABEL
+
+    server, loop, (presenter, viewer, loner) = room
+    assert loop.wait(lambda: "sweep done" in viewer.status(), 120)  # a band is drawn on a diagram with data
+    loop.run(viewer.set_value(viewer.find(POINT_LABEL).uuid, True))
+    time.sleep(1.5)
+    assert all(POINTER_FILL not in _diagram_json(c, t) for c in (presenter, viewer, loner)
+               for t in ("Amplitude", "Bifurcation"))
+    assert loop.call(lambda: presenter.find(POINT_LABEL).value) is False
+    loop.run(presenter.set_value(presenter.find(SPEED_LABEL).uuid, 1.25))
+    t_sent = loop.run(presenter.set_value(presenter.find(POINT_LABEL).uuid, True))
+    for client in (viewer, loner):
+        assert loop.wait(lambda: all(POINTER_FILL in _diagram_json(client, t) and "1.250</b>" in  # its Ω tag
+                                     _diagram_json(client, t) for t in ("Amplitude", "Bifurcation")), 20)
+    got = [t for t, uuid, title in viewer.plot_updates if t >= t_sent and title.startswith("Amplitude")]
+    print(f"pointer: the viewer's diagram {1e3 * (got[0] - t_sent):.0f} ms after the presenter's tick; "
+          f"{len(_diagram_json(viewer, 'Amplitude'))} B amplitude–frequency, "
+          f"{len(_diagram_json(viewer, 'Bifurcation'))} B bifurcation")
+    loop.run(presenter.set_value(presenter.find(POINT_LABEL).uuid, False))
+    assert loop.wait(lambda: POINTER_FILL not in _diagram_json(viewer, "Amplitude")
+                     and POINTER_FILL not in _diagram_json(viewer, "Bifurcation"), 20)
+    assert not server.log_errors()

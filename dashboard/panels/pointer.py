@@ -11,7 +11,7 @@ from __future__ import annotations
 
 POINT_LABEL = "Point at Ω"
 SPEED_LABEL = "Pointer Ω"
-STEP = 0.005  # a drag step: finer than the band (3 % of the swept range) is not seen
+STEP = 0.005  # a drag step: finer than the band (4 % of the swept range) is not seen
 
 
 class PointerControls:
