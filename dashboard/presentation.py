@@ -6,7 +6,8 @@ What it changes, all from here:
 * the layout (:class:`Layout`): a narrower control panel, a wider plot column, flatter plots, so at 1280×720 the
   time history, the amplitude–frequency diagram with its speed picker and the gears are all on screen;
 * the expanded plot: viser opens a plot in a Mantine modal of 780 px with the figure's own fonts; a page script
-  widens that modal to nearly the window (the figure's fonts are already the large ones), in both modes.
+  makes that modal and its plot fill the window (the figure's fonts are already the large ones), in both modes;
+* the panels' widths: in vw, capped by vh (:data:`SCALE_HTML`), so a larger window gets larger plots.
 
 In the shared mode the toggle is one of the shared inputs (the presenter's choice, protected like the others).
 """
@@ -27,10 +28,11 @@ class Layout:
     plotly handle takes them).
 
     The screen layout: controls on the left (360 px), the point plots over the diagrams on the right (470 px).
-    The presentation layout (assumption: a 1280×720 projector): the controls over the point plots on the left
-    (``left_px``), the diagrams alone on the right (``right_px``) with the whole height for the diagram and its
-    speed picker, the 3D view between them (1280 − 420 − 430 = 430 px). Two panels stacked in one column share its
-    height (viser gives them equal split weights; the user can drag the divider)."""
+    The presentation layout (designed at 1280×720, scaled with the window by :data:`SCALE_HTML`): the controls
+    over the point plots on the left, the diagrams alone on the right with the whole height for the diagram, its
+    speed picker and the pointer, the 3D view between them (at 1280×720: 474 + 434 px docked, 372 px of 3D; the
+    pixel widths here are what a browser without CSS ``:has()`` keeps). Two panels stacked in one column share
+    its height (viser gives them equal split weights; the user can drag the divider)."""
 
     present: bool
     left_px: int
@@ -43,16 +45,20 @@ SCREEN_LAYOUT = Layout(False, 360, 470, {"Time history": 0.62, "Phase portrait":
 PRESENT_LAYOUT = Layout(True, 420, 430, {"Time history": 0.56, "Phase portrait": 0.56, "Spectrum": 0.56,
                                          "Amplitude–frequency": 0.95, "Bifurcation": 0.95})
 
-# viser's "expand plot" modal (Mantine size xl, 780 px) made nearly full screen: as wide as the window allows while
-# the plot (height = width × its aspect) still fits the window's height; the aspect is read off the plot in the
-# modal (a script: CSS cannot know it). Constant code: nothing from a client goes into it.
-_EXPAND_JS = ("if(!window.__spurdynExpand){window.__spurdynExpand=1;setInterval(function(){"
-              "document.querySelectorAll('.mantine-Modal-content').forEach(function(m){"
-              "var p=m.querySelector('.js-plotly-plot');if(!p)return;var r=p.getBoundingClientRect();"
-              "if(!r.width)return;var a=r.height/r.width;"
-              "var w=Math.floor(Math.min(0.96*innerWidth,(0.86*innerHeight-70)/a));"
+# viser's "expand plot" modal (Mantine size xl, 780 px; the plot in it keeps the panel's aspect, height = width ×
+# aspect) made to fill the window: the modal 96 % of the window's width, and the plot in it as tall as the modal's
+# own height limit (Mantine: the window less its margins) leaves under its top (plotly's relayout of the height; viser's Plotly.react on each new figure sets the
+# panel's aspect again, so the height is put back after every draw, on plotly_afterplot, and checked every
+# 300 ms). The fonts are the figure's own (presentation mode's large ones). Constant code: nothing from a client.
+_EXPAND_JS = ("if(!window.__spurdynExpand){window.__spurdynExpand=1;var fit=function(m){"
+              "var p=m.querySelector('.js-plotly-plot');if(!p||!p._fullLayout||!window.Plotly)return;"
+              "var w=Math.floor(0.96*innerWidth);"
               "if(Math.abs(parseFloat(m.style.flexBasis||0)-w)>2){m.style.flex='0 0 '+w+'px';m.style.maxWidth='none';}"
-              "});},300);}")
+              "if(!p.__spurdynFit){p.__spurdynFit=1;p.on('plotly_afterplot',function(){fit(m);});}"
+              "var r=m.getBoundingClientRect(),most=parseFloat(getComputedStyle(m).maxHeight)||innerHeight-r.top;"
+              "var h=Math.floor(r.top+most-p.getBoundingClientRect().top-22);"
+              "if(h>200&&Math.abs(p._fullLayout.height-h)>2)Plotly.relayout(p,{height:h});};"
+              "setInterval(function(){document.querySelectorAll('.mantine-Modal-content').forEach(fit);},300);}")
 EXPAND_HTML = f'<img alt="" src="data:," style="display:none" onerror="{html.escape(_EXPAND_JS, quote=True)}">'
 
 # The panels scale with the window (presentation mode, windows wider than the phone layout's). viser docks a
