@@ -55,8 +55,34 @@ def _tick_sizes(page):
     return page.evaluate(TICKS_JS)
 
 
-@pytest.mark.timeout(400)
-def test_presentation_mode_at_1280x720(pw):
+# The plots on screen (mounted and shown), as [left, top, right, bottom]
+BOXES_JS = """() => Array.from(document.querySelectorAll('.js-plotly-plot'))
+    .filter((p) => p.offsetParent !== null).map((p) => { const r = p.getBoundingClientRect();
+      return [r.left, r.top, r.right, r.bottom]; })"""
+
+
+def _layout_checks(page, width: int, height: int) -> list:
+    """Two plots whole on screen with the gears between, the speed picker and the pointer without scrolling;
+    returns the plots' boxes."""
+    # the panels' widths scale with the window (CSS): wait until the plots have re-rendered at their final width
+    page.wait_for_function(f"""() => {{ const b = ({BOXES_JS})(); return b.length === 2 &&
+        b.every((r) => r[0] >= 0 && r[2] <= {width} && r[1] >= 0 && r[3] <= {height}); }}""", timeout=30_000)
+    page.wait_for_timeout(1000)
+    for label in ("Speed from diagram Ω", "Notable speeds", "Point at Ω", "Pointer Ω"):
+        assert input_of(page, label).evaluate(SEEN_JS), (label, width, height)
+    assert page.get_by_role("button", name="Go to this speed").first.evaluate(SEEN_JS)
+    boxes = page.evaluate(BOXES_JS)
+    assert len(boxes) == 2
+    for left, top, right, bottom in boxes:
+        assert 0 <= left and right <= width and 0 <= top and bottom <= height, (boxes, width, height)
+    canvas = page.locator("canvas").first.bounding_box()
+    assert canvas["width"] >= 0.25 * width, (canvas, width)
+    assert all(canvas["x"] + canvas["width"] <= b[0] + 1 or canvas["x"] >= b[2] - 1 for b in boxes)
+    return boxes
+
+
+@pytest.mark.timeout(500)
+def test_presentation_mode_at_1280x720_and_larger_windows(pw):
     server = bench_load.Server("--no-animation", "--present")
     try:
         page = pw(server.url)
@@ -72,23 +98,10 @@ def test_presentation_mode_at_1280x720(pw):
         for title, sizes in seen.items():
             assert sizes, f"no tick labels in {title!r}"
             assert min(sizes) >= 16, (title, sizes)
-        # the speed picker under the amplitude–frequency diagram, on screen without scrolling
-        for label in ("Speed from diagram Ω", "Notable speeds"):
-            assert input_of(page, label).evaluate(SEEN_JS), label
-        go = page.get_by_role("button", name="Go to this speed").first
-        assert go.evaluate(SEEN_JS)
-        # two plots and the gears on screen: the time history and the diagram whole, the 3D view between
-        boxes = page.evaluate("""() => Array.from(document.querySelectorAll('.js-plotly-plot'))
-            .filter((p) => p.offsetParent !== null).map((p) => { const r = p.getBoundingClientRect();
-              return [r.left, r.top, r.right, r.bottom]; })""")
-        assert len(boxes) == 2
-        for left, top, right, bottom in boxes:
-            assert 0 <= left and right <= 1280 and 0 <= top and bottom <= 720, boxes
-        canvas = page.locator("canvas").first.bounding_box()
-        assert canvas["width"] >= 300
-        assert all(canvas["x"] + canvas["width"] <= b[0] + 1 or canvas["x"] >= b[2] - 1 for b in boxes)
+        # the speed picker and the pointer under the diagram, two plots and the gears, without scrolling
+        small = _layout_checks(page, 1280, 720)
         page.screenshot(path=str(Path(tempfile.gettempdir()) / "spurdyn-present-1280x720.png"))
-        # any plot expands to (nearly) the whole window, with the same large fonts
+        # any plot expands to fill the window, with the same large fonts
         for tab in ("Time history", "Amplitude–frequency"):
             plot = page.locator(".js-plotly-plot").filter(has=page.locator(".gtitle", has_text=tab.split("–")[0]))
             plot.first.hover()
@@ -96,12 +109,13 @@ def test_presentation_mode_at_1280x720(pw):
             plot.first.locator("xpath=..").locator("button").first.click()
             modal = page.locator(".mantine-Modal-content .js-plotly-plot")
             modal.wait_for()
-            # the page script sizes the modal from the plot's aspect: whole on screen, larger than the panel's
+            # the page script widens the modal and makes its plot as tall as the window leaves: whole on screen
             page.wait_for_function("() => { const r = document.querySelector('.mantine-Modal-content .js-plotly-plot')"
                                    ".getBoundingClientRect(); return r.top >= 0 && r.bottom <= innerHeight && "
-                                   "(r.width > 0.7 * innerWidth || r.height > 0.65 * innerHeight); }", timeout=10_000)
+                                   "r.width > 0.9 * innerWidth && r.height > 0.7 * innerHeight; }", timeout=10_000)
+            page.wait_for_timeout(700)  # still so after plotly's redraws (viser's height, then the script's)
             box = modal.bounding_box()
-            # larger than in its panel both ways (the page keeps the plot's aspect: a wide time history is not tall)
+            assert box["y"] + box["height"] <= 720 and box["width"] > 0.9 * 1280 and box["height"] > 0.7 * 720, box
             assert box["width"] > in_panel["width"] and box["height"] > in_panel["height"], (tab, box, in_panel)
             sizes = modal.evaluate("(p) => Array.from(p.querySelectorAll('g[class$=\"tick\"] text'))"
                                    ".map((t) => parseFloat(getComputedStyle(t).fontSize))")
@@ -109,10 +123,19 @@ def test_presentation_mode_at_1280x720(pw):
             page.screenshot(path=str(Path(tempfile.gettempdir()) / f"spurdyn-present-expanded-{tab[:4]}.png"))
             page.keyboard.press("Escape")
             modal.wait_for(state="detached")
+        # larger windows: the panels scale with the window (vw), the plots with their panels
+        for width, height in ((1600, 1000), (1920, 1080)):
+            big = pw(server.url, width=width, height=height)
+            boxes = _layout_checks(big, width, height)
+            for b, s in zip(sorted(boxes), sorted(small)):  # the point plot (left), then the diagram
+                assert b[2] - b[0] > 1.15 * (s[2] - s[0]), (width, boxes, small)
+            assert min(min(p["sizes"]) for p in _tick_sizes(big) if p["sizes"]) >= 16
+            big.screenshot(path=str(Path(tempfile.gettempdir()) / f"spurdyn-present-{width}x{height}.png"))
         # the toggle brings the screen style back (and the check above can fail)
         input_of(page, "Presentation mode").click()
         page.wait_for_function("() => parseFloat(getComputedStyle(document.querySelector("
                                "'.js-plotly-plot .xtick text')).fontSize) < 16", timeout=30_000)
+        assert not server.log_errors()
     finally:
         server.stop()
 
@@ -193,8 +216,20 @@ def time_now() -> float:
     return time.time()  # the clock camera_sent stamps with
 
 
+# The phone's text, read from the DOM: every tick label of the shown plots but the contact strip's (y2tick), the
+# status block, the lines over and under the plots
+PHONE_TEXT_JS = """() => { const shown = (e) => e.getBoundingClientRect().height > 0;
+    const px = (e) => parseFloat(getComputedStyle(e).fontSize);
+    const plots = Array.from(document.querySelectorAll('.js-plotly-plot')).filter(shown);
+    return { ticks: plots.flatMap((p) => Array.from(p.querySelectorAll('g.xtick text, g.ytick text')).map(px)),
+             status: Array.from(document.querySelectorAll('[data-spurdyn-status], [data-spurdyn-status] *'))
+                 .filter(shown).map(px),
+             status_top: document.querySelector('[data-spurdyn-status]')?.getBoundingClientRect().top ?? -1,
+             lines: Array.from(document.querySelectorAll('[data-spurdyn-line]')).filter(shown).map(px) }; }"""
+
+
 @pytest.mark.timeout(400)
-def test_phone_layout_shows_a_plot_in_the_first_screen(pw):
+def test_phone_layout_shows_a_plot_in_the_first_screen_readably(pw):
     server = bench_load.Server("--no-animation")
     try:
         page = pw(server.url, width=390, height=844, is_mobile=True, has_touch=True)
@@ -207,6 +242,13 @@ def test_phone_layout_shows_a_plot_in_the_first_screen(pw):
         assert box["width"] >= 330  # the plot spans the phone's width
         assert canvas["y"] >= box["y"] + box["height"] - 1 and canvas["height"] >= 200  # the 3D view below
         assert not page.locator("label", has_text="Torque (N m)").first.is_visible()  # view-only
+        # readable at 390 px: the screen style's 8-11 px tick labels raised, the status shown, the lines enlarged
+        text = page.evaluate(PHONE_TEXT_JS)
+        assert text["ticks"] and min(text["ticks"]) >= 12, text
+        assert text["status"] and min(text["status"]) >= 13 and 0 <= text["status_top"] < 844 * 0.62, text
+        assert text["lines"] and min(text["lines"]) >= 13, text
+        print(f"phone 390x844: ticks {min(text['ticks'])}-{max(text['ticks'])} px, status {min(text['status'])} px, "
+              f"lines {min(text['lines'])} px")
         page.screenshot(path=str(Path(tempfile.gettempdir()) / "spurdyn-phone-390x844.png"))
     finally:
         server.stop()
