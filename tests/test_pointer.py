@@ -75,6 +75,18 @@ def test_the_presenter_points_and_every_diagram_shows_the_band_without_a_solve(r
     assert not _bands(s.plots._built[id(s.plots.af)][1])
 
 
+def test_the_pointer_starts_at_the_speed_being_solved(room):
+    s, gui, _ = room
+    gui.input("Speed Ω").user_sets(1.234, PRESENTER)
+    assert s.inbox.wait_idle(10.0)
+    assert gui.input(SPEED_LABEL, 0).value == gui.input(SPEED_LABEL, 1).value == 1.234
+    _point(s, gui, PRESENTER, on=True)
+    assert s.plots.pointing == 1.234 and _bands(s.plots.af.figure)
+    gui.input("Speed Ω").user_sets(1.1, PRESENTER)  # while pointing, the band stays where the presenter put it
+    assert s.inbox.wait_idle(10.0)
+    assert s.plots.pointing == 1.234
+
+
 def test_a_viewer_cannot_point_and_its_inputs_snap_back(room):
     s, gui, _ = room
     _point(s, gui, VIEWER, speed=1.3, on=True)

@@ -185,9 +185,12 @@ class PlotsPanel:
             notable.options = options
 
     def follow_speed(self, speed: float) -> None:
-        """The pickers' speed boxes follow the speed slider."""
+        """The pickers' speed boxes follow the speed slider, and so does the pointer while it is off (ticked, it
+        starts at the speed being solved)."""
         for num, _, _ in self.pickers:
             num.value = round(speed, 3)
+        if self.pointing is None:
+            self.pointer.place(speed)
 
     def figures(self) -> list[tuple[str, object]]:
         """(title, figure) of every plot, for the HTML export."""

@@ -1,7 +1,8 @@
 """The presenter's pointer on the speed diagrams: "Point at Ω" and its speed, under each diagram.
 
 viser 1.1.1 forwards no plotly hover or click to Python, so the lecturer points with a control: tick "Point at Ω"
-and drag (or type into) "Pointer Ω"; a highlight band is drawn at that speed on the amplitude–frequency and the
+and drag (or type into) "Pointer Ω" (while off, it follows the speed slider, so the band starts at the speed
+being solved); a highlight band is drawn at that speed on the amplitude–frequency and the
 bifurcation diagram (dashboard/overlays.py: ``pointer_on_diagram``), for everyone, without a solve; unticking
 clears it. The two diagrams' tabs each hold a copy of the two inputs (a viser widget lives in one tab), kept equal
 here. In the shared mode they are shared inputs like the others: only the presenter may move them
@@ -66,6 +67,13 @@ class PointerControls:
                 on.value = pointing is not None
             if pointing is not None and speed.value != pointing:
                 speed.value = pointing
+
+    def place(self, speed: float) -> None:
+        """Every copy's slider at ``speed`` (onto the track), the checkbox as it is."""
+        value = round(min(max(float(speed), self.lo), self.hi), 3)
+        for _, slider in self.pairs:
+            if slider.value != value:
+                slider.value = value
 
     def set_range(self, lo: float, hi: float) -> None:
         """The slider's track follows the sweep's range (a pointer off the new range moves onto its edge)."""
