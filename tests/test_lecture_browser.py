@@ -66,7 +66,7 @@ def _layout_checks(page, width: int, height: int) -> list:
     returns the plots' boxes."""
     # the panels' widths scale with the window (CSS): wait until the plots have re-rendered at their final width
     page.wait_for_function(f"""() => {{ const b = ({BOXES_JS})(); return b.length === 2 &&
-        b.every((r) => r[0] >= 0 && r[2] <= {width} && r[1] >= 0 && r[3] <= {height}); }}""", timeout=30_000)
+        b.every((r) => r[0] >= 0 && r[2] <= {width} && r[1] >= 0 && r[3] <= {height}); }}""", timeout=90_000)
     page.wait_for_timeout(1000)
     for label in ("Speed from diagram Ω", "Notable speeds", "Point at Ω", "Pointer Ω"):
         assert input_of(page, label).evaluate(SEEN_JS), (label, width, height)
@@ -131,6 +131,7 @@ def test_presentation_mode_at_1280x720_and_larger_windows(pw):
                 assert b[2] - b[0] > 1.15 * (s[2] - s[0]), (width, boxes, small)
             assert min(min(p["sizes"]) for p in _tick_sizes(big) if p["sizes"]) >= 16
             big.screenshot(path=str(Path(tempfile.gettempdir()) / f"spurdyn-present-{width}x{height}.png"))
+            big.context.close()  # one browser less on 2 shared cores
         # the toggle brings the screen style back (and the check above can fail)
         input_of(page, "Presentation mode").click()
         page.wait_for_function("() => parseFloat(getComputedStyle(document.querySelector("
