@@ -15,14 +15,11 @@ draws the lanes' answers, :class:`~dashboard.session_refusals.Refusals` says why
 """
 from __future__ import annotations
 
-import threading
 from dataclasses import dataclass
 
 from solver.validation import InputError, in_range
 
-from . import attractors
 from .case_library import CaseLibrary
-from .jobs import PointRequest, SweepRequest
 from .panels.controls import ControlsPanel
 from .panels.exports import ExportsPanel, ExportSnapshot, send_export
 from .panels.field_marks import FieldMarks
@@ -37,6 +34,7 @@ from .params import BY_KEY, SETTINGS
 from .scene3d import GearScene
 from .session_gear import GearEditing, drawn_geometry
 from .session_refusals import PICKER_FIELD, Refusals
+from .session_requests import Requests
 from .session_results import ResultViews
 from .session_section import SectionJobs
 from .panels.map_panel import MapPanel
@@ -44,12 +42,11 @@ from .session_map import OperatingMapView
 from .session_review import DesignReview
 from .saved_settings import SavedSettings
 from .session_saved import SavedView
-from .settings import CUSTOM, case_from_settings, iso_tolerance_um, matching_grade, new_seed, settings_from_case
+from .settings import CUSTOM, iso_tolerance_um, matching_grade, new_seed, settings_from_case
 from .state import Inbox, SessionState
 from .warmup_status import WarmupStatus
 from .worker import SolverWorker
 
-SWEEP_DEBOUNCE_S = 0.25  # a case change restarts the sweep once the sliders rest this long (a drag sends every 50 ms)
 # The slider values a grade or a new gear set keeps as the widgets show them (they change tolerance / seed only)
 _KEPT_ON_REDRAW = tuple(p.key for p in SETTINGS if p.change in ("case", "speed") and p.key not in
                         ("tolerance_um", "seed"))
@@ -85,7 +82,6 @@ class Session:
         self.on_pair_changed = None  # set by serve(): re-frame the cameras
         self.on_reset_view = None  # set by serve(): re-frame one client's camera (the Reset 3D view button)
         self._flush = flush or (lambda: None)
-        self._sweep_timer: threading.Timer | None = None
         base = library.load(preset)
         settings = settings_from_case(base, preset, speed)
         sweep_view = {k: v for k, v in (view or {}).items() if k.startswith("sweep_") or k == "start_from"}
@@ -132,6 +128,9 @@ class Session:
         self.results.section = SectionJobs(state=self.state, status=self.status, controls=self.plots.section,
                                            lane=self.lanes.sweep, redraw=self.results.draw_point,
                                            request_sweep=self._request_sweep)
+        self.requests = Requests(state=self.state, controls=self.controls, refusals=self.refusals,
+                                 status=self.status, plots=self.plots, gears=self.gears, lanes=self.lanes,
+                                 results=self.results, post=self.inbox.post, applied=self._settings_applied)
         self.review_panel = ReviewPanel(gui, plots=self.plots,
                                         on_action=lambda kind, client: self.review.action(kind, client))
         self.review = DesignReview(state=self.state, panel=self.review_panel, plots=self.plots, status=self.status,
@@ -351,66 +350,15 @@ class Session:
         if self._request_point():
             self._request_sweep()
 
-    # --- requests ---
-    def _read(self):
-        """(Settings, Case) from the GUI, or None after reporting the bad input (status and field)."""
-        try:
-            s = self.controls.read()
-            case = case_from_settings(self.state.base_case, s)
-        except InputError as err:
-            self.refusals.report(str(err), err.field)
-            return None
-        return s, case
-
+    # --- requests (dashboard/session_requests.py) ---
     def _request_point(self) -> bool:
-        got = self._read()
-        if got is None:
-            return False
-        st = self.state
-        st.settings, st.case = got
-        s = st.settings
-        self.refusals.clear()
-        self.status.set(point=f"Plots: solving Ω = {s.speed:.3f}…")
-        self.plots.set_busy("point", True)
-        self.gears.hold()  # no 3D frame in the browser's queue ahead of the answer (dashboard/scene3d.py)
-        # "start from" a branch: its settled state at the nearest swept speed, if the sweep is of this case
-        runs = st.sweep_runs if st.sweep_case == st.case else []
-        init, st.start_note = attractors.start_state(runs, s.start_from, s.speed)
-        self.results.section.point_requested(st.case, s.speed)
-        gen = self.lanes.point.submit("dashboard.review_jobs:point", PointRequest(st.case, s.speed, init),
-                                      key=("point", st.case, s.speed, init))
-        st.point_case = st.case
-        self.plots.follow_speed(s.speed)
-        self.results.submitted(gen, f"T = {s.torque_Nm:g} N m, ζ = {s.damping_ratio:g}, Ω = {s.speed:.3f}")
-        st.forget_before(gen)
-        self._settings_applied()
-        return True
-
-    def _schedule_sweep(self) -> None:
-        if self._sweep_timer is not None:
-            self._sweep_timer.cancel()
-        self.lanes.sweep.cancel()  # the running sweep is for inputs that no longer hold
-        self._sweep_timer = threading.Timer(SWEEP_DEBOUNCE_S, self.inbox.post, args=(self._request_sweep,))
-        self._sweep_timer.daemon = True
-        self._sweep_timer.start()
+        return self.requests.point()
 
     def _request_sweep(self) -> None:
-        got = self._read()
-        if got is None:
-            return
-        s, case = got
-        self.state.settings = s  # the sweep settings it ran with are the accepted ones now
-        req = SweepRequest(case, s.sweep_start, s.sweep_stop, s.sweep_points, s.sweep_direction, s.sweep_reference)
-        self.state.sweep_refining = True
-        self.plots.pointer.set_range(s.sweep_start, s.sweep_stop)
-        self.plots.point_at(self.plots.pointer.read())  # a pointer off the new range sits on its edge
-        self.refusals.clear()
-        self.status.set(sweep="Diagrams: sweep: queued")
-        self.plots.set_busy("sweep", True)
-        self.gears.hold()  # as for a point request: the diagrams do not wait behind 3D frames (scene3d.py)
-        gen = self.lanes.sweep.submit("dashboard.jobs:sweep", req, key=("sweep", req))
-        self.state.sweep_case = case
-        self._settings_applied()
+        self.requests.sweep()
+
+    def _schedule_sweep(self) -> None:
+        self.requests.schedule_sweep()
 
     def _settings_applied(self) -> None:
         if self.on_settings is not None:
@@ -436,6 +384,5 @@ class Session:
         self.review.close()
         self.operating_map.close()
         self.saved.close()
-        if self._sweep_timer is not None:
-            self._sweep_timer.cancel()
+        self.requests.cancel_timer()
         self.inbox.close()

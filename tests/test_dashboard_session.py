@@ -9,7 +9,7 @@ import time
 
 import pytest
 
-from dashboard import session as session_mod
+from dashboard import session_requests
 from dashboard.case_library import CaseLibrary
 from dashboard.jobs import PointRequest, SweepRequest, point, sweep
 from dashboard.params import SETTINGS, VIEW
@@ -75,7 +75,7 @@ def test_start_asks_for_a_point_and_a_sweep_of_the_preset(make):
 
 
 def test_a_torque_change_solves_the_new_case_and_the_sweep_follows_after_the_debounce(make, monkeypatch):
-    monkeypatch.setattr(session_mod, "SWEEP_DEBOUNCE_S", 0.05)
+    monkeypatch.setattr(session_requests, "SWEEP_DEBOUNCE_S", 0.05)
     s, gui, pl, sl, _ = make()
     client = FakeClient()
     gui.input("Torque (N m)").user_sets(250.0, client)
