@@ -38,6 +38,19 @@ def _series(total, c1, s1, cc, ss):
     return total
 
 
+@njit(inline="always", **HOT)
+def _quintic_basis(th):
+    """The quintic Hermite basis at θ in [0, 1]: weights of (value, first, second derivative) at the start, then
+    at the end of the interval (derivatives in interval units)."""
+    t2 = th * th
+    t3 = t2 * th
+    t4 = t3 * th
+    t5 = t4 * th
+    return (1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5, th - 6.0 * t3 + 8.0 * t4 - 3.0 * t5,
+            0.5 * (t2 - 3.0 * t3 + 3.0 * t4 - t5), 10.0 * t3 - 15.0 * t4 + 6.0 * t5, -4.0 * t3 + 7.0 * t4 - 3.0 * t5,
+            0.5 * (t3 - 2.0 * t4 + t5))
+
+
 @njit(**HOT)
 def error_interp(t, om, ne, et):
     """(ē, ē', ē'') at local time t from the node table et (rows + 1, 5): d^k ē/du^k, k = 0…4, at the nodes
@@ -54,16 +67,7 @@ def error_interp(t, om, ne, et):
     j = int(math.floor(u))
     th = u - j
     j = j % rows
-    t2 = th * th
-    t3 = t2 * th
-    t4 = t3 * th
-    t5 = t4 * th
-    h0 = 1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5
-    h1 = th - 6.0 * t3 + 8.0 * t4 - 3.0 * t5
-    h2 = 0.5 * (t2 - 3.0 * t3 + 3.0 * t4 - t5)
-    h3 = 10.0 * t3 - 15.0 * t4 + 6.0 * t5
-    h4 = -4.0 * t3 + 7.0 * t4 - 3.0 * t5
-    h5 = 0.5 * (t3 - 2.0 * t4 + t5)
+    h0, h1, h2, h3, h4, h5 = _quintic_basis(th)
     a0, a1, a2, a3, a4 = et[j, 0], et[j, 1], et[j, 2], et[j, 3], et[j, 4]
     b0, b1, b2, b3, b4 = et[j + 1, 0], et[j + 1, 1], et[j + 1, 2], et[j + 1, 3], et[j + 1, 4]
     e0 = h0 * a0 + h1 * a1 + h2 * a2 + h3 * b0 + h4 * b1 + h5 * b2
@@ -82,16 +86,7 @@ def second_derivative_samples(et, per):
     out = np.empty(rows * per + 1)
     for i in range(per):
         th = i / per
-        t2 = th * th
-        t3 = t2 * th
-        t4 = t3 * th
-        t5 = t4 * th
-        h0 = 1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5
-        h1 = th - 6.0 * t3 + 8.0 * t4 - 3.0 * t5
-        h2 = 0.5 * (t2 - 3.0 * t3 + 3.0 * t4 - t5)
-        h3 = 10.0 * t3 - 15.0 * t4 + 6.0 * t5
-        h4 = -4.0 * t3 + 7.0 * t4 - 3.0 * t5
-        h5 = 0.5 * (t3 - 2.0 * t4 + t5)
+        h0, h1, h2, h3, h4, h5 = _quintic_basis(th)
         for j in range(rows):
             out[j * per + i] = (h0 * et[j, 2] + h1 * et[j, 3] + h2 * et[j, 4]
                                 + h3 * et[j + 1, 2] + h4 * et[j + 1, 3] + h5 * et[j + 1, 4])
