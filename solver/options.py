@@ -7,8 +7,8 @@ on the stiffest side sqrt(1 + Σ|κ_i|) (free vibration between impacts rings at
 Harmonics below `harmonic_cutoff` (relative to the largest) do not raise the step count: they are still
 integrated, only less finely resolved (an assumption, stated in docs/solver.md).
 
-With tanh smoothing (Eq. 6) the kink is a transition of width ~1/(α·2b) in z; the sub-step is chosen so that a
-trajectory crossing it at unit speed |z'| = 1 takes `smoothing_points` sub-steps.
+With tanh smoothing (Eq. 6) the coarse grid is the same: solver/smooth.py steps adaptively inside each coarse step
+(finely only across the kinks), so the smoothing does not change N.
 """
 from __future__ import annotations
 
@@ -42,7 +42,6 @@ class SolverOptions:
     record_periods: mesh periods recorded for `simulate` (None: ≥ 64 and a whole number of periods).
     nonperiodic_samples: Poincaré samples kept when no period is found (sweeps and simulate).
     harmonic_cutoff: harmonics with amplitude below this fraction of the largest do not set the step.
-    smoothing_points: sub-steps across the tanh transition width when Model.smoothing is set.
     long_period: how an error with a long forcing period (N_e ≥ 64 mesh periods and more than 32 harmonics: the
         full hunting-cycle spectrum) is solved. "hunting" (default): coarse-step tables, the error interpolated
         off the grid from a node table, a transient of about one forcing period (solver/hunting.py).
@@ -62,7 +61,6 @@ class SolverOptions:
     record_periods: int | None = None
     nonperiodic_samples: int = 64
     harmonic_cutoff: float = 1e-6
-    smoothing_points: float = 4.0
     long_period: str = "hunting"
 
     def __post_init__(self):
@@ -80,7 +78,6 @@ class SolverOptions:
             integer("options.record_periods", self.record_periods, lo=1, hi=10_000_000)
         integer("options.nonperiodic_samples", self.nonperiodic_samples, lo=1, hi=1_000_000)
         in_range("options.harmonic_cutoff", self.harmonic_cutoff, lo=0.0, hi=1.0)
-        in_range("options.smoothing_points", self.smoothing_points, lo=0.0, lo_open=True, hi=1e6)
         if self.long_period not in LONG_PERIOD_METHODS:
             raise InputError("options.long_period", f"must be one of {LONG_PERIOD_METHODS}, got {self.long_period!r}")
         object.__setattr__(self, "_hash", hash(tuple(getattr(self, f) for f in self.__dataclass_fields__)))
@@ -114,9 +111,6 @@ def steps_per_period(model: Model, speed, options: SolverOptions) -> np.ndarray:
     w_nat = math.sqrt(1.0 + sum(abs(a) for a, _ in model.stiffness))
     cyc = np.maximum(max(i_max, j_max, 1.0), w_nat / speed)
     fine = options.points_per_cycle * cyc
-    if model.smoothing is not None:
-        period = 2.0 * np.pi / speed
-        fine = np.maximum(fine, period * model.smoothing * options.smoothing_points)
     n = np.ceil(fine / options.substeps).astype(np.int64)
     return np.maximum(n, options.min_steps_per_period)
 
