@@ -5,13 +5,15 @@ Named assumption, measured (docs/solver.md, "Tanh smoothing"): the smoothed equa
 −κ(τ)·g'(z) with g'(z) = ½(1 + tanh a) + ½·a·(1 − tanh² a) ∈ [−0.100, 1.100] for any α (a = α(z ∓ b)), so the
 eigenvalues of the 2x2 Jacobian stay within |λ| ≤ sqrt(1.1·max κ) ≈ 1.2 for the Table 1 pair: no fast decaying
 mode, stiffness ratio ~1 (scipy's LSODA, which switches to BDF when it detects stiffness, stays in its
-non-stiff Adams mode: 0 Jacobian evaluations over 40 mesh periods at Ω = 1 and 1.5). What is hard is the
-curvature: g''(z) reaches α·2b (3.1e4 at the paper's α = 1e8 /m), in a band |z ∓ 1/2| ≲ 20/(α·2b) that a
-trajectory crosses in ~1/(α·2b·|z'|) time units. A fixed step fine enough for it everywhere (the former plain
-RK4: 193,938 steps a mesh period at Ω = 1) spends almost all its steps where the equation is linear. An implicit
-or Rosenbrock method would buy nothing here (its step is limited by the same local error across the band, at a
-higher cost a step), so the integrator made for this problem is an explicit embedded pair with error control:
-large steps where the equation is linear, small ones only across the kinks.
+non-stiff Adams mode: 0 Jacobian evaluations over 40 mesh periods at Ω = 1 and 1.5). What is hard is the kink:
+g''(z) reaches α·2b (3.1e4 at the paper's α = 1e8 /m) in a band |z ∓ 1/2| ≲ 20/(α·2b). z'' stays continuous
+across it, so for a step much longer than the band the crossing is a jump of z''' (by κ·z'), whose local error
+O(h³·κ|z'|) limits the step there whatever α is: measured 582–625 steps a mesh period (Ω = 1) for α·2b = 10 to
+1e12. A fixed step fine enough for the band everywhere (the former plain RK4: 193,938 steps a mesh period at
+Ω = 1) spends almost all its work where the equation is linear. An implicit or Rosenbrock method would buy
+nothing (its step is limited by the same local error at the kink, at a higher cost a step), so the integrator
+made for this problem is an explicit embedded pair with error control: large steps where the equation is
+linear, short ones only around the kinks.
 
 Structure: the solver's coarse grid (N steps a mesh period, the exact path's N: solver.options.steps_per_period)
 stays the output grid; each coarse step is integrated adaptively from its start. Every coarse step starts with
@@ -29,15 +31,13 @@ from numba import njit
 from .coefficients import coefs_at, regime_of
 from .jit import HOT
 
-# Error control on (z, z'), both O(1) in units of the backlash: why 1e-10: the orbit test asks the Poincaré
-# section to repeat to 1e-9 of the response size and Newton to 1e-11, so the map's rounding by the step choice must
-# stay well below that; measured cost against 1e-8: +60 % steps (docs/solver.md).
+# Error control on (z, z'), both O(1) in units of the backlash. Why 1e-12: Newton on the period map (runner) needs
+# the tangent to be the derivative of the map it iterates; the step choice depends on the state, so the two differ
+# by ~ tolerance × (its sensitivity at the kink). Measured (Ω = 1.5, period 2): at 1e-10 they differed by 0.14 and
+# Newton converged only linearly (transient 217 mesh periods against 51 exact), at 1e-12 by 1e-4 (51, as exact);
+# 1e-12 costs 613 steps a mesh period at Ω = 1 against 280 at 1e-10.
 SMOOTH_RTOL = 1e-12
 SMOOTH_ATOL = 1e-12
-# The largest α·2b accepted (CLI, dashboard): why: beyond it the band |z ∓ 1/2| ~ 20/(α·2b) is crossed in less than
-# ~1e-8/|z'| time units, within a few thousand ulps of τ: the step choice would fight the time's rounding. The
-# paper's α·2b is 3.1e4; 1e8 makes the band 3 pm wide on a 0.3 mm backlash.
-MAX_SMOOTHING = 1.0e8
 _MIN_STEP_FRACTION = 1e-13  # of the coarse step: a step this small is accepted as is (no endless rejection)
 
 # Dormand–Prince 5(4) coefficients (Dormand & Prince 1980; Hairer, Nørsett & Wanner, Table II.5.2)
@@ -61,8 +61,10 @@ def _smooth_rhs(z, v, kd, kb, e2, c, load, alpha):
     t2 = math.tanh(a2)
     g1 = 0.5 * (z - 0.5) * (1.0 + t1)
     g2 = 0.5 * (z + 0.5) * (1.0 + t2)
-    d1 = 0.5 * (1.0 + t1) + 0.5 * a1 * (1.0 - t1 * t1)
-    d2 = 0.5 * (1.0 + t2) + 0.5 * a2 * (1.0 - t2 * t2)
+    s1, s2 = 1.0 - t1 * t1, 1.0 - t2 * t2
+    # outside the band tanh is ±1 to the last bit: the a·(1 − tanh²) term is 0 there, also when a is huge (no ∞·0)
+    d1 = 0.5 * (1.0 + t1) + (0.5 * a1 * s1 if s1 > 0.0 else 0.0)
+    d2 = 0.5 * (1.0 + t2) + (0.5 * a2 * s2 if s2 > 0.0 else 0.0)
     return -c * v - kd * g1 - kb * g2 + load - e2, -(kd * d1 + kb * d2)
 
 

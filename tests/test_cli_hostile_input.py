@@ -75,9 +75,20 @@ def test_tiny_speed():
     refused(solver("sweep", "cnh-28-43", "--from", "1e-9", "--to", "1", "--points", "3"), "--from", "at least")
 
 
-def test_huge_smoothing():
-    refused(solver("simulate", "cnh-28-43", "--speed", "1", "--smoothing", "1e12"), "--smoothing", "at most",
-            "1e+12")
+def test_huge_smoothing_runs_at_the_cost_of_the_papers(tmp_path):
+    """α·2b = 1e12 once asked for 10^10 steps a mesh period and was refused; the adaptive step (solver/smooth.py)
+    steps over the band as over a jump of the third derivative, so it costs what the paper's 3.1e4 costs and
+    answers as the exact dead zone does."""
+    import json
+
+    out = {}
+    for name, extra in (("exact", ()), ("sharp", ("--smoothing", "1e12"))):
+        f = tmp_path / f"{name}.json"
+        r = solver("simulate", "cnh-28-43", "--speed", "1", "--json", f, *extra)
+        assert r.returncode == 0, r.stderr[-600:]
+        out[name] = json.loads(f.read_text())
+    assert out["sharp"]["status"] == "periodic" and out["sharp"]["period"] == out["exact"]["period"]
+    assert abs(out["sharp"]["max"] - out["exact"]["max"]) < 1e-6
 
 
 def test_reproduce_out_is_a_file(tmp_path):

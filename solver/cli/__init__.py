@@ -52,8 +52,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     except MemoryError:  # a request valid in range but too large for this machine: say so, no traceback
-        print(f"error: {args.command}: not enough memory for this request (fewer points, a higher speed or no "
-              f"--smoothing needs less)", file=sys.stderr)
+        print(f"error: {args.command}: not enough memory for this request (fewer points or a higher speed "
+              f"needs less)", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)

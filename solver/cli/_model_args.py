@@ -44,14 +44,14 @@ def model_from_args(args):
 
 
 MAX_STEPS_PER_PERIOD = 2_000_000  # why: simulate's record holds >= 64 mesh periods at 17 B a step and its tables
-# ~10 doubles a step: ~4 GB at this bound. The exact dead zone needs 329 at Ω = 0.05; the paper's tanh smoothing
-# (α·2b ≈ 3.1e4) 1.9e6 at Ω = 0.1, so it is refused below Ω ≈ 0.1 (it ran out of memory there anyway)
+# ~10 doubles a step: ~4 GB at this bound. The exact dead zone needs 329 at Ω = 0.05. The tanh smoothing uses the
+# same coarse grid (solver/smooth.py steps adaptively inside each coarse step), so only the speed can exceed it.
 
 
 def check_steps(model, speeds, speed_flag: str) -> None:
-    """InputError (naming --smoothing or the speed flag, with the allowed range) when a speed needs more
-    integration steps per mesh period than MAX_STEPS_PER_PERIOD: a tiny speed, a huge smoothing α·2b; otherwise
-    the solver's tables alone would not fit in memory (a MemoryError traceback)."""
+    """InputError (naming the speed flag, with the allowed range) when a speed needs more integration steps per
+    mesh period than MAX_STEPS_PER_PERIOD (a tiny speed); otherwise the solver's tables alone would not fit in
+    memory (a MemoryError traceback)."""
     import numpy as np
 
     from ..options import DEFAULT_OPTIONS, steps_per_period
@@ -61,13 +61,6 @@ def check_steps(model, speeds, speed_flag: str) -> None:
     if int(n.max()) <= MAX_STEPS_PER_PERIOD:
         return
     worst = float(speeds[int(np.argmax(n))])
-    if model.smoothing is not None and steps_per_period(model.replace(smoothing=None), worst,
-                                                       DEFAULT_OPTIONS)[0] <= MAX_STEPS_PER_PERIOD:
-        hi = _largest(lambda a: steps_per_period(model.replace(smoothing=a), worst, DEFAULT_OPTIONS)[0],
-                      model.smoothing)
-        raise InputError("--smoothing", f"must be at most {hi:.3g} at Ω = {worst:g} (it needs "
-                         f"{int(n.max()):.3g} integration steps per mesh period, at most {MAX_STEPS_PER_PERIOD:.0e} "
-                         f"allowed), got {model.smoothing:g}")
     lo = 1.0 / _largest(lambda inv: steps_per_period(model, 1.0 / inv, DEFAULT_OPTIONS)[0], 1.0 / worst)
     raise InputError(speed_flag, f"must be at least {lo:.3g} for this model (Ω = {worst:g} needs "
                      f"{int(n.max()):.3g} integration steps per mesh period, at most {MAX_STEPS_PER_PERIOD:.0e} "
