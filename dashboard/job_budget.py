@@ -1,11 +1,12 @@
-"""What one dashboard point solve may allocate, predicted before it runs.
+"""What one dashboard job may cost, predicted before it runs.
 
-A point solve stores every integration step of its record (x̄, x̄', z̄, ē, τ, the contact state: about
-``BYTES_PER_STEP``). The step count is set by the stiffest feature of the model: the tanh kink of the paper's
-smoothing needs 193,938 steps a mesh period at Ω = 1 and 969,686 at Ω = 0.2 (96 without it), so a smoothing solve
-at a low speed wants gigabytes in the solver process and then in the server that receives it. Such a request is
-refused before it runs, naming the field and the speed from which it would fit. The CLI keeps its own, looser
-bound (solver/cli/_model_args.py: the tables must fit); this one is for a server many people share.
+A point solve stores every coarse step of its record (x̄, x̄', z̄, ē, τ, the contact state: about
+``BYTES_PER_STEP``). The coarse grid is set by the model's fastest frequency (solver/options.py), the same with
+the tanh smoothing of Eq. 6 (solver/smooth.py steps adaptively inside each coarse step): 96 steps a mesh period
+for cnh-28-43, a record of ~0.4 MB. Only a tiny speed makes it large (below the natural frequency the grid grows
+as 1/Ω); such a request is refused before it runs, naming the speed and the smallest one that fits. The CLI keeps
+its own, looser bound (solver/cli/_model_args.py: the tables must fit); this one is for a server many people
+share.
 """
 from __future__ import annotations
 
@@ -15,7 +16,8 @@ from solver.validation import InputError
 
 RECORD_BUDGET_BYTES = 1_000_000_000  # why: two such jobs (point and sweep lanes) stay well inside a 24 GB machine
 BYTES_PER_STEP = 64  # six float64 arrays and one int8 array of the record, plus the spectrum's work arrays
-SMOOTHING_FIELD = "Smoothing (tanh, Eq. 6)"
+SPEED_FIELD = "Speed Ω"
+SPEED_MAX = 1.0e4  # the solver's own bound on Ω (solver.simulate.check_speed)
 
 
 def record_bytes(model, speed: float) -> int:
@@ -30,40 +32,72 @@ def record_bytes(model, speed: float) -> int:
     return int(steps_per_period(model, speed, o)[0]) * periods * BYTES_PER_STEP
 
 
+def lowest_speed(fits, speed: float) -> float:
+    """The smallest Ω in [speed, SPEED_MAX] with fits(Ω) (the costs fall as Ω grows), by bisection; SPEED_MAX when
+    none does."""
+    lo, hi = float(speed), SPEED_MAX
+    if not fits(hi):
+        return hi
+    for _ in range(100):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (lo, mid) if fits(mid) else (mid, hi)
+        if hi - lo <= 1e-4 * hi:
+            break
+    return _round_up(hi)
+
+
+def _round_up(x: float) -> float:
+    """x rounded up to 3 significant digits (a speed said with :.3g must itself fit)."""
+    unit = 10.0 ** (math.floor(math.log10(x)) - 2)
+    return math.ceil(x / unit * (1 - 1e-12)) * unit
+
+
 def check_point_budget(model, speed: float) -> None:
-    """InputError naming the field when a point solve at ``speed`` would exceed the record budget."""
+    """InputError naming the speed when a point solve at ``speed`` would exceed the record budget."""
     need = record_bytes(model, speed)
     if need <= RECORD_BUDGET_BYTES:
         return
-    field = SMOOTHING_FIELD if model.smoothing is not None else "Speed Ω"
-    advice = "switch it off or raise the speed" if model.smoothing is not None else "raise the speed"
-    raise InputError(field, f"at Ω = {speed:g} needs about {need / 1e9:.1f} GB for its record, at most "
-                            f"{RECORD_BUDGET_BYTES / 1e9:.0f} GB per dashboard solve: {advice}")
+    lo = lowest_speed(lambda s: record_bytes(model, s) <= RECORD_BUDGET_BYTES, speed)
+    raise InputError(SPEED_FIELD, f"at Ω = {speed:g} needs about {need / 1e9:.1f} GB for its record, at most "
+                                  f"{RECORD_BUDGET_BYTES / 1e9:.0f} GB per dashboard solve: raise it to at least "
+                                  f"{lo:.3g}")
 
 
-# A dense section integrates SECTION_POINTS mesh periods in one job of the sweep lane. Measured here (2 cores,
-# load 10-13, /tmp script timing dashboard.jobs.section): 5000 periods of cnh-28-43 at Ω = 1.7 (1.9e6 RK4
-# sub-steps) in 0.1 s, 5e-8 s a sub-step; with the tanh smoothing 3.3e-7 s a sub-step and 2.3e9 sub-steps, about
-# 13 min. The bound keeps the slower rate under ~15 s, far inside the lane's 120 s time limit: a job past it is
-# refused, naming what to change, instead of killed at the limit.
-SECTION_STEP_BUDGET = 40_000_000
+# A dense section integrates SECTION_POINTS mesh periods in one job of the sweep lane, one period_map call a mesh
+# period. Its cost, predicted from the coarse steps: measured (benchmarks/bench_smoothing.py, this 2-core machine,
+# the process pinned to one core, load 3-5; cnh-28-43 at Ω = 1.25 and 1.7, N = 96) the exact dead zone takes
+# 31-36 µs a mesh period, 80-93 ns a RK4 sub-step with the call; the tanh smoothing (adaptive Dormand-Prince,
+# solver/smooth.py) 0.90-0.96 ms a mesh period, 9.4-10 µs a coarse step (25-31x). The rates below are about twice
+# the slow ends, for a loaded machine. The budget keeps a section far inside the lane's 120 s time limit: a job
+# past it is refused, naming what to change, instead of killed at the limit. (5000 smoothed periods of cnh-28-43:
+# ~10 s predicted, 4.5-4.8 s at the measured rate.)
+EXACT_SUBSTEP_S = 2.0e-7
+SMOOTH_COARSE_STEP_S = 2.0e-5
+SECTION_SECONDS_BUDGET = 15.0
 SECTION_FIELD = "Dense Poincaré section"
 
 
-def section_steps(model, speed: float, points: int) -> int:
-    """RK4 sub-steps a dense section of ``points`` mesh periods at ``speed`` takes."""
+def section_seconds(model, speed: float, points: int) -> float:
+    """Predicted seconds of a dense section of ``points`` mesh periods at ``speed``."""
     from solver.options import DEFAULT_OPTIONS, steps_per_period
 
     o = DEFAULT_OPTIONS
-    return int(steps_per_period(model, speed, o)[0]) * o.substeps * int(points)
+    n = int(steps_per_period(model, speed, o)[0])
+    per_step = SMOOTH_COARSE_STEP_S if model.smoothing is not None else o.substeps * EXACT_SUBSTEP_S
+    return n * per_step * int(points)
 
 
 def check_section_budget(model, speed: float, points: int) -> None:
-    """InputError naming the section when it would take more than SECTION_STEP_BUDGET sub-steps."""
-    need = section_steps(model, speed, points)
-    if need <= SECTION_STEP_BUDGET:
+    """InputError naming the section when it would take more than SECTION_SECONDS_BUDGET."""
+    need = section_seconds(model, speed, points)
+    if need <= SECTION_SECONDS_BUDGET:
         return
-    why = " (the tanh smoothing needs a very fine step)" if model.smoothing is not None else ""
-    advice = "switch the smoothing off" if model.smoothing is not None else "raise the speed"
-    raise InputError(SECTION_FIELD, f"at Ω = {speed:g} needs about {need:.2g} integration steps{why}, at most "
-                                    f"{SECTION_STEP_BUDGET:.2g} per dashboard job: {advice}")
+    lo = lowest_speed(lambda s: section_seconds(model, s, points) <= SECTION_SECONDS_BUDGET, speed)
+    advice = f"raise the speed to at least {lo:.3g}"
+    why = ""
+    if model.smoothing is not None:
+        why = " (the tanh smoothing)"
+        if section_seconds(model.replace(smoothing=None), speed, points) <= SECTION_SECONDS_BUDGET:
+            advice += " or switch the smoothing off"
+    raise InputError(SECTION_FIELD, f"at Ω = {speed:g} needs about {need:.0f} s of integration{why}, at most "
+                                    f"{SECTION_SECONDS_BUDGET:.0f} s per dashboard job: {advice}")

@@ -72,10 +72,12 @@ class SweepBundle:
 def is_heavy(fn: str, request) -> bool:
     """A job's predicted cost class: True for the kinds that take minutes and gigabytes.
 
-    Named assumption: the tanh smoothing (Eq. 6) is the only such kind today. Its sub-step is set so the kink of
-    width 1/(α·2b) takes a few steps (solver/options.py): at the paper's α = 1e8 /m that is 10⁴–10⁶ steps a mesh
-    period against ~10² without it, so a point solve runs 50–120 s and records 100–900 MB, and a sweep is worse.
-    Everything else (exact dead zone) is a cheap job of a second or less.
+    Named assumption: the tanh smoothing (Eq. 6) is the only such kind today. Its adaptive Dormand–Prince steps
+    (solver/smooth.py) record on the exact dead zone's grid (no larger results) but cost 25–30x a step: measured on
+    cnh-28-43 (this 2-core machine, load 5–7) a point job at Ω = 1.25 takes 0.6 s against 0.04 s exact (most of it
+    the λ₁ badge's 300 periods), a 40-speed sweep job (both directions, the no-error reference, the chaos
+    analysis) 32 s against 2.6 s. So it still goes to the heavy scheduler, where it cannot hold up the cheap jobs
+    of other clients. Everything else (exact dead zone) is a cheap job of a second or less.
     """
     spec = getattr(request, "spec", None)
     if spec is None:

@@ -7,8 +7,8 @@ from typing import Hashable
 
 
 # Result caches by bytes. Measured on the default preset: a plain point solve is 0.3 MB, a sweep
-# bundle 0.03 MB, so these hold ~100 and ~500; a smoothing solve (≈ 620 MB at Ω = 1, α = 1e8 /m) is never
-# cached. Together they are most of what a long-running server may keep (flat within 50 MB).
+# bundle 0.03 MB, so these hold ~100 and ~500; a smoothing solve records on the same grid (solver/smooth.py), so
+# it is cached like any other (it once was ≈ 620 MB at Ω = 1, α = 1e8 /m, larger than the cache). Together they are most of what a long-running server may keep (flat within 50 MB).
 POINT_CACHE_BYTES = 32 << 20
 SWEEP_CACHE_BYTES = 16 << 20
 
@@ -40,7 +40,8 @@ class ResultCache:
     """A small thread-safe LRU map: returning to an earlier setting is instant.
 
     Bounded by count and, with ``max_bytes``, by the bytes of the cached results (:func:`result_nbytes`): a
-    smoothing point solve is 100–900 MB, so a bound by count alone let 64 entries hold gigabytes.
+    smoothing point solve was 100–900 MB before its adaptive integrator, and a bound by count alone let 64 such
+    entries hold gigabytes.
     A result larger than the whole budget is not cached.
     """
 

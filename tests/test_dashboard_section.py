@@ -104,18 +104,19 @@ def test_a_section_past_the_budget_is_refused_before_it_runs(make):
     s, gui, pl, sl = make()
     res = _answer_point(s, pl)
     smooth = res.model.replace(smoothing=1e8 * res.scale.backlash_m)  # the paper's tanh, α = 1e8 /m, times 2b
-    s.state.point_result = dataclasses.replace(res, model=smooth)
+    # at Ω = 1.25 its 5000 periods fit (~10 s predicted); at a low speed the grid, and the cost, grow as 1/Ω
+    s.state.point_result = dataclasses.replace(res, model=smooth, response=res.response.replace(speed=0.03))
     jobs = len(sl.jobs)
     gui.input(RUN_LABEL).user_clicks(FakeClient())
     assert s.inbox.wait_idle()
     assert len(sl.jobs) == jobs  # nothing submitted
     note = s.plots.section.note.content
-    assert "Refused: Dense Poincaré section at Ω = 1.25 needs about" in note and "switch the smoothing off" in note
+    assert "Refused: Dense Poincaré section at Ω = 0.03 needs about" in note and "switch the smoothing off" in note
     # the job itself refuses too (a request built elsewhere)
     from solver.validation import InputError
 
     with pytest.raises(InputError, match="Dense Poincaré section"):
-        section(SectionRequest(smooth, 1.25, tuple(res.response.final_state)))
+        section(SectionRequest(smooth, 0.03, tuple(res.response.final_state)))
 
 
 def test_an_unbounded_point_has_no_section(make):
