@@ -40,25 +40,29 @@ ALPHA_2B = 1e8 * 0.312e-3
 SPEEDS = np.linspace(0.5, 2.0, 200)
 
 
-def baseline_speed(model, speed, y0, cap, tol=1e-6, max_p=8):
-    """The paper's approach at one speed: (seconds, periods integrated, period found)."""
+def baseline_speed(model, speed, y0, cap, tol=1e-6, max_p=8, alpha_2b=ALPHA_2B, keep=None):
+    """The paper's approach at one speed: (seconds, periods integrated, period found). Mesh-harmonic errors
+    (N_e = 1); the coast flank's stiffness phase ψ as in the solver. keep: a list that receives the Poincaré
+    samples (z, z') at the mesh periods."""
     from scipy.integrate import solve_ivp
 
     zeta2, F = 2 * model.damping_ratio, model.load
     K = [(i + 1, a, p) for i, (a, p) in enumerate(model.stiffness)]
     E = [((j + 1) * speed, a, g) for j, (a, g) in enumerate(model.error)]
-    a2 = ALPHA_2B
+    a2, psi = alpha_2b, model.backside_phase
 
     def rhs(t, y):
         z, v = y
-        k = 1.0
+        k, kb = 1.0, 1.0
         for i, a, p in K:
             k += a * math.cos(i * speed * t - p)
+            kb += a * math.cos(i * speed * t - p - i * psi)
         e2 = 0.0
         for w, a, g in E:
             e2 -= a * w * w * math.cos(w * t - g)
-        g = 0.5 * (z - 0.5) * (1 + math.tanh(a2 * (z - 0.5))) + 0.5 * (z + 0.5) * (1 + math.tanh(-a2 * (z + 0.5)))
-        return [v, F - e2 - zeta2 * v - k * g]
+        gd = 0.5 * (z - 0.5) * (1 + math.tanh(a2 * (z - 0.5)))
+        gb = 0.5 * (z + 0.5) * (1 + math.tanh(-a2 * (z + 0.5)))
+        return [v, F - e2 - zeta2 * v - k * gd - kb * gb]
 
     T = 2 * math.pi / speed
     t0 = time.perf_counter()
@@ -70,6 +74,8 @@ def baseline_speed(model, speed, y0, cap, tol=1e-6, max_p=8):
         sol = solve_ivp(rhs, (n * T, (n + 1) * T), y, method="LSODA", rtol=1e-6, atol=1e-9)
         y = sol.y[:, -1]
         pts.append(y)
+        if keep is not None:
+            keep.append(y)
         n += 1
         arr = np.array(pts[-2 * max_p - 1:])
         scale = np.abs(arr).max(axis=0) + 1e-12
@@ -81,6 +87,8 @@ def baseline_speed(model, speed, y0, cap, tol=1e-6, max_p=8):
     for k in range(max(period, 1)):  # the steady record
         sol = solve_ivp(rhs, ((n + k) * T, (n + k + 1) * T), y, method="LSODA", rtol=1e-6, atol=1e-9)
         y = sol.y[:, -1]
+        if keep is not None:
+            keep.append(y)
     return time.perf_counter() - t0, n + max(period, 1), period
 
 
