@@ -10,7 +10,8 @@ Hermite-cubic guess refined by Newton iterations on the RK4 sub-step (bisection 
 finished from there in the new regime. The vector field is continuous at z = ±1/2 (g(±1/2) = 0 on both sides), so
 the tangent of the stroboscopic map is the product of the sub-step matrices (no saltation term).
 
-The tanh smoothing of Eq. (6) (α·2b = Model.smoothing) is integrated by the same RK4 without switching.
+The tanh smoothing of Eq. (6) (α·2b = Model.smoothing) is integrated without switching, by adaptive Dormand–Prince
+inside each coarse step (solver/smooth.py).
 
 Array conventions: harmonics as (C, S) = amplitude·(cos phase, sin phase) arrays ``ka, kp`` (stiffness) and
 ``ea, ep`` (error); ``par = [2ζ, F, Ω, h, α·2b (0 = exact), ψ]``, ``ipar = [N, N_e, m]`` with h = 2π/(ΩN) the
