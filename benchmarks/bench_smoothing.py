@@ -37,12 +37,12 @@ from solver.simulate import simulate  # noqa: E402
 from solver.sweep import sweep  # noqa: E402
 
 
-def _median_time(fn, k=3):
+def _median_time(fn, k=3, clock=time.perf_counter):
     times, out = [], None
     for _ in range(k):
-        t0 = time.perf_counter()
+        t0 = clock()
         out = fn()
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
     return float(np.median(times)), out
 
 
@@ -57,22 +57,26 @@ def point_case(label, model, alpha_2b, speed) -> None:
     smooth = model.replace(smoothing=alpha_2b)
     exact = simulate(model, speed)
     t_ours, res = _median_time(lambda: simulate(smooth, speed))
+    cpu_ours, _ = _median_time(lambda: simulate(smooth, speed), clock=time.process_time)
     p = res.period or 1
     d_max = abs(res.max - exact.max)
     d_pt = max(abs(res.poincare_x[:p] - exact.poincare_x[:p]).max(), abs(res.poincare_dx[:p] - exact.poincare_dx[:p]).max())
     n = int(steps_per_period(smooth, speed, DEFAULT_OPTIONS)[0])
-    print(f"{label}, Ω = {speed}: smoothed point solve (α·2b = {alpha_2b:.4g}) median {t_ours:.3f} s of 3 "
+    print(f"{label}, Ω = {speed}: smoothed point solve (α·2b = {alpha_2b:.4g}) median {t_ours:.3f} s wall, "
+          f"{cpu_ours:.3f} s CPU of 3 "
           f"({res.transient_periods} + {res.record_periods} mesh periods, {n} coarse steps each, period {res.period}, "
           f"status {res.status}); |Δmax x̄| vs exact dead zone {d_max:.1e}, periodic point {d_pt:.1e} "
           f"(target <= 1e-3)")
     keep: list = []
     cap = transient_cap(smooth, speed, DEFAULT_OPTIONS)
+    c0 = time.process_time()
     t_base, periods, p_base = baseline_speed(smooth, speed, (smooth.static_equilibrium(), 0.0), cap,
                                              alpha_2b=alpha_2b, keep=keep)
+    cpu_base = time.process_time() - c0
     d_base = _point_distance(model, speed, exact.poincare_x[:p], exact.poincare_dx[:p], keep[-max(p_base, 1):])
-    print(f"  baseline LSODA rtol 1e-6: {t_base:.2f} s ({periods} mesh periods, period {p_base}; its periodic point "
-          f"{d_base:.1e} from the exact one); ratio baseline / ours {t_base / t_ours:.0f}x; target ours <= 2 s: "
-          f"{'met' if t_ours <= 2.0 else 'NOT met'}")
+    print(f"  baseline LSODA rtol 1e-6: {t_base:.2f} s wall, {cpu_base:.2f} s CPU ({periods} mesh periods, period "
+          f"{p_base}; its periodic point {d_base:.1e} from the exact one); ratio baseline / ours {t_base / t_ours:.0f}x "
+          f"wall, {cpu_base / cpu_ours:.0f}x CPU; target ours <= 2 s: {'met' if t_ours <= 2.0 else 'NOT met'}")
 
 
 def rates() -> None:
@@ -128,13 +132,10 @@ def main() -> None:
 
     rates()
 
-    times = []
-    for _ in range(5):
-        t0 = time.perf_counter()
-        sweep(MODEL, SPEEDS, "forward")
-        times.append(time.perf_counter() - t0)
-    print(f"exact switching solver, 200-speed forward sweep (bench_core's, must not regress): median "
-          f"{np.median(times) * 1e3:.1f} ms, best {min(times) * 1e3:.1f} ms of 5")
+    wall, _ = _median_time(lambda: sweep(MODEL, SPEEDS, "forward"), k=15)
+    cpu, _ = _median_time(lambda: sweep(MODEL, SPEEDS, "forward"), k=15, clock=time.process_time)
+    print(f"exact switching solver, 200-speed forward sweep (bench_core's, must not regress): median of 15 "
+          f"{wall * 1e3:.1f} ms wall, {cpu * 1e3:.1f} ms CPU")
     print(f"load average at end: {os.getloadavg()[0]:.2f}")
 
 

@@ -84,7 +84,8 @@ def test_huge_smoothing_runs_at_the_cost_of_the_papers(tmp_path):
     out = {}
     for name, extra in (("exact", ()), ("sharp", ("--smoothing", "1e12"))):
         f = tmp_path / f"{name}.json"
-        r = solver("simulate", "cnh-28-43", "--speed", "1", "--json", f, *extra)
+        # a cold numba cache compiles the kernels in the child first (~100 s on this loaded 2-core machine)
+        r = solver("simulate", "cnh-28-43", "--speed", "1", "--json", f, *extra, timeout_s=600)
         assert r.returncode == 0, r.stderr[-600:]
         out[name] = json.loads(f.read_text())
     assert out["sharp"]["status"] == "periodic" and out["sharp"]["period"] == out["exact"]["period"]
