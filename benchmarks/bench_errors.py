@@ -76,7 +76,8 @@ def main() -> int:
     n = (f"{args.realizations} realisations x 2 directions x 200 speeds, "
          f"{'whole hunting-cycle spectrum' if full_spectrum else 'mesh harmonics'}")
     print(f"monte carlo, default (up to {workers} workers, in-process when the pool would not pay): {n} in "
-          f"{t_full:.2f} s (target <= {target_s:g} s on 2 cores): {'OK' if t_full <= target_s else 'OVER'}; "
+          f"{t_full:.2f} s, {t_full * 100 / args.realizations:.1f} s for 100 realisations (scaled; target <= "
+          f"{target_s:g} s on 2 cores): {'OK' if t_full * 100 / args.realizations <= target_s else 'OVER'}; "
           f"ratio baseline/this {t_baseline / t_full:.2f}x")
     print(f"monte carlo, {workers} worker processes forced: {t_pool:.2f} s; ratio baseline/this "
           f"{t_baseline / t_pool:.2f}x")
