@@ -27,9 +27,10 @@ class Dashboard:
     """A running server: ``.server`` (viser), ``.session`` (None in private mode), ``.room``, ``.port``;
     ``close()`` stops everything."""
 
-    def __init__(self, server, session, lanes: list, room=None, store=None, firewall=None):
+    def __init__(self, server, session, lanes: list, room=None, store=None, firewall=None, render_modes=None):
         self.server, self.session, self._lanes, self.room, self.store = server, session, lanes, room, store
         self.firewall = firewall  # dashboard/classroom/firewall.py: what a browser may send
+        self.render_modes = render_modes  # dashboard/render_mode.py: each browser's renderer, cheap 3D or not
         self.port = server.get_port()
 
     def close(self) -> None:
@@ -121,14 +122,18 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
         server.scene.configure_environment_map(None)
         server.scene.add_light_ambient("/lights/ambient", intensity=0.9)
         server.scene.add_light_directional("/lights/front", intensity=1.6, position=(0.1, 0.25, 1.0))
+    from .render_mode import RenderModes
+
+    render_modes = RenderModes(firewall=firewall)  # a software-rendering browser's cheap 3D mode
+    server.on_client_disconnect(lambda client: render_modes.detach(client.client_id))
     if mode == "private":
         room = build_private(server, library=library, preset=preset, speed=speed, animation=animation, view=view,
                              workers=workers, time_limit_s=time_limit_s, limiter=limiter,
                              refuse_close_s=refuse_close_s, present=present, fit=lambda client, pair: fit_camera(
                                  server, pair, clients=False, client=client), allow_upload=firewall.allow_upload,
-                             saved=saved)
+                             saved=saved, render_modes=render_modes)
         fit_camera(server, library.load(preset).pair, clients=False)
-        return Dashboard(server, None, [], room=room, firewall=firewall)
+        return Dashboard(server, None, [], room=room, firewall=firewall, render_modes=render_modes)
     session = Session(gui=server.gui, scene=server.scene, atomic=server.atomic, library=library, preset=preset,
                       speed=speed, lanes_factory=lanes_factory, animation=animation, view=view,
                       flush=server.flush, present=present, saved=saved)
@@ -137,9 +142,12 @@ def serve(*, host: str = "127.0.0.1", port: int = 8080, preset: str = "cnh-28-43
     fit_camera(server, session.case.pair, clients=False)
     # the upload button is each browser's own (its acks go to that browser only), the firewall lets it through
     server.on_client_connect(lambda client: session.gear_form.add_upload(client.gui, firewall.allow_upload))
+    # shared scene: the cheap mode is that browser's own (fewer frames drawn, lower resolution); the broadcast
+    # and every other browser stay as they are
+    server.on_client_connect(lambda client: render_modes.attach(client, client.gui))
     room, store = build_shared(server, session, presenter_key=presenter_key, limiter=limiter, state_file=state_file,
                                refuse_close_s=refuse_close_s)
-    return Dashboard(server, session, lanes, room=room, store=store, firewall=firewall)
+    return Dashboard(server, session, lanes, room=room, store=store, firewall=firewall, render_modes=render_modes)
 
 
 def saved_settings_store(state_file: str | None):

@@ -164,9 +164,9 @@ class GearScene:
             self._thread.join(timeout=2)
 
     def _run(self) -> None:
-        period = 1.0 / self.fps
         last = time.monotonic()
         while not self._stop.is_set():
+            period = 1.0 / self.fps  # read each frame: a software-rendering browser's own scene runs slower
             now = time.monotonic()
             dt, last = now - last, now
             if self.animate and not self.held:  # held: the gears stand still, and resume where they stopped

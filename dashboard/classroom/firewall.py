@@ -114,6 +114,7 @@ class Firewall:
         self.log = log or RateLimitedLog(sys.stderr)
         self.gates: dict = {}
         self.uploads: dict[str, _Upload] = {}
+        self.reports: dict = {}  # input uuid -> check(value) -> "" or why not (a page script's hidden report)
         self.dropped: dict[str, int] = {}  # reason -> count (for tests and the benchmark)
         self.disconnected = 0
         self._strikes: dict[str, tuple[int, float]] = {}  # remote address -> (flood cut-offs, when the last was)
@@ -132,6 +133,15 @@ class Firewall:
         uuid = handle._impl.uuid
         self.uploads[uuid] = _Upload(uuid, int(max_bytes), tuple(s.lower() for s in suffixes),
                                      None if mime_types is None else tuple(mime_types))
+
+    def allow_report(self, handle, check) -> None:
+        """Admit a value into this hidden text input (a page script's report) only if ``check(value)`` returns ""
+        (else the reason, logged): the report's fields are checked before viser applies it."""
+        self.reports[handle._impl.uuid] = check
+
+    def forget_report(self, uuid: str) -> None:
+        """The report input is gone (its browser left)."""
+        self.reports.pop(uuid, None)
 
     # --- connections ---
     async def _opened(self, conn) -> None:
@@ -331,6 +341,9 @@ class _Gate:
         if uuid in self.fw.uploads:
             return "an upload input takes files only"
         v = updates["value"]
+        check = self.fw.reports.get(uuid)
+        if check is not None:
+            return "a report is text" if not isinstance(v, str) else check(v)[:120]
         if isinstance(v, (list, tuple)):
             if len(v) > MAX_LIST_ITEMS or not all(_scalar_ok(x) and not isinstance(x, str) for x in v):
                 return "value must be a few numbers"

@@ -261,11 +261,13 @@ def build_shared(server, session, *, presenter_key: str | None, limiter: ClientL
 
 def build_private(server, *, library, preset: str, speed: float, animation: bool, view, workers: int,
                   time_limit_s: float, limiter: ClientLimiter, refuse_close_s: float, fit: Callable,
-                  present: bool = False, allow_upload: Callable | None = None, saved=None) -> PrivateRoom:
+                  present: bool = False, allow_upload: Callable | None = None, saved=None,
+                  render_modes=None) -> PrivateRoom:
     """The private mode: two fair schedulers (point solves, sweeps) of ``workers`` solver processes each, a third
     of one process for the heavy kinds (smoothing solves and sweeps, :func:`dashboard.jobs.is_heavy`) of both
     lanes, and one Session per admitted browser built on its ``client.gui``/``client.scene``, kept under its
-    browser's key so that it comes back after a reload (keep.py); ``saved``: the server's named settings."""
+    browser's key so that it comes back after a reload (keep.py); ``saved``: the server's named settings;
+    ``render_modes``: dashboard/render_mode.py (a software-rendering browser's own scene animates slower)."""
     import itertools
 
     from ..session import Lanes, Session
@@ -306,6 +308,12 @@ def build_private(server, *, library, preset: str, speed: float, animation: bool
         session.on_reset_view = lambda who: fit(client, session.case.pair)
         if allow_upload is not None:  # the firewall's opt-in (dashboard/classroom/firewall.py)
             session.gear_form.add_upload(client.gui, allow_upload)
+        if render_modes is not None:
+            from ..render_mode import CHEAP_FPS
+
+            full_fps = session.gears.fps
+            render_modes.attach(client, client.gui, on_change=lambda cheap: setattr(
+                session.gears, "fps", CHEAP_FPS if cheap else full_fps))
         keep.attach(session, restore=lambda kept: session.inbox.post(_restored, session, kept))
         releases[cid] = keep.release
         return session
