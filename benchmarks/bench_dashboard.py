@@ -9,7 +9,10 @@ the same run (and as the ratio on/off):
 - slider release → time-history redraw and → every visible plot redrawn (the time history and the
   amplitude–frequency diagram's speed marker), median / p90 / max over clicks on the speed slider; the baseline
   measured in the same run: the solver's own point solve of the same case, as a ratio;
-- the page's frame rate (requestAnimationFrame callbacks a second: how responsive the page is);
+- the page's frame rate (requestAnimationFrame callbacks a second: how responsive the page is) and the 3D frames
+  it drew a second;
+- all that also with the animation on at full 3D (the "Cheap 3D" override off: how a software-rendering browser
+  was served before dashboard/render_mode.py), in the same run;
 - server CPU (% of one core, the server and its two solver processes) with one idle browser, and with 1/5/10 raw
   websocket readers and the animation on (per reader: the slope);
 - websocket bytes per update and of the first load.
@@ -56,6 +59,14 @@ ARM = """() => { window.__t0 = null; window.__t1 = null; window.__tall = null;
         if (window.__tall === null && done.every((x) => x)) window.__tall = now;
         if (window.__t1 !== null && window.__tall !== null) obs.disconnect(); });
     obs.observe(document.body, {subtree: true, attributes: true, childList: true}); }""" % (PLOT, PLOT)
+MODES = ("on", "on-full", "off")  # animation on (cheap 3D if the browser renders in software), on at full 3D, off
+CHEAP_LABEL = "Cheap 3D"  # dashboard/render_mode.py (not imported: --root may be older)
+RENDER_STATE = """() => { const s = window.__spurdynRenderState || {};
+    return {renderer: s.renderer || 'not reported (no render report on this checkout)', cheap: !!s.cheap}; }"""
+# 3D frames the page drew a second over 5 s (the render-mode script counts them; 0 without it)
+DRAWN = """() => new Promise((done) => { const s = window.__spurdynRenderState; if (!s) return done(0);
+    const n0 = s.drawn, t0 = performance.now(); setTimeout(() => done(1000 * (s.drawn - n0) / (performance.now() - t0)),
+    5000); })"""
 FPS = """() => new Promise((done) => { let n = 0; const t0 = performance.now();
     const tick = () => { n++; if (performance.now() - t0 < 5000) requestAnimationFrame(tick);
                          else done(1000 * n / (performance.now() - t0)); };
@@ -115,7 +126,9 @@ def clicks(page, slider, n: int, seed: int) -> tuple[list, list]:
     """(release → time history ms, release → every visible plot ms) over n clicks at random places on the track."""
     t_time, t_all = [], []
     for frac in np.random.default_rng(seed).uniform(0.05, 0.95, n):
-        # read the track's place each time: the status line above it wraps to more or fewer lines as it changes
+        # read the track's place each time: the status line above it wraps to more or fewer lines as it changes,
+        # and a click on "Animate 3D" further down scrolled the panel (the track was then above the window)
+        slider.scroll_into_view_if_needed()
         bb = slider.bounding_box()
         page.evaluate(ARM)
         page.mouse.click(bb["x"] + frac * bb["width"], bb["y"] + bb["height"] / 2)
@@ -215,12 +228,22 @@ def main() -> int:
             track = page.locator(f'[id="{uuid}"]')
             pids = family(proc.pid)
             animate = page.locator("label", has_text="Animate 3D").first
-            for mode in ("on", "off"):
+            cheap = page.locator("label", has_text=CHEAP_LABEL).first
+            res["render"] = page.evaluate(RENDER_STATE)
+            for mode in MODES:
+                if mode == "on-full":  # the user's override: the software browser's full 3D (as before the mode)
+                    if res["render"]["cheap"]:
+                        cheap.click()
+                    time.sleep(2.0)
                 if mode == "off":
+                    if res["render"]["cheap"]:
+                        cheap.click()  # the cheap mode back on for the animation-off run (as a user would see it)
                     animate.click()
                     time.sleep(2.0)
                 loads.append(os.getloadavg()[0])
+                res[f"render_{mode}"] = page.evaluate(RENDER_STATE)
                 res[f"fps_{mode}"] = page.evaluate(FPS)
+                res[f"drawn_{mode}"] = page.evaluate(DRAWN)
                 f0 = len(frames)
                 res[f"time_{mode}"], res[f"all_{mode}"] = clicks(page, track, args.clicks, seed=0)
                 res[f"bytes_{mode}"] = sum(frames[f0:])
@@ -242,16 +265,23 @@ def main() -> int:
     print(f"machine: {os.cpu_count()} cores; load average (1 min) during the run {min(loads):.1f}-{max(loads):.1f}; "
           f"served from {root}")
     print(f"first plot after {res['first']:.1f} s; first load {load_bytes / 1e6:.2f} MB in {n_load} websocket messages")
-    for mode in ("on", "off"):
+    r = res["render"]
+    print(f"browser renderer: {r['renderer']}; cheap 3D mode {'on' if r['cheap'] else 'off'} "
+          f"(set by the server from the page's report; dashboard/render_mode.py)")
+    for mode in MODES:
+        print(f"animation {mode}: cheap 3D {'on' if res[f'render_{mode}']['cheap'] else 'off'}; 3D frames drawn "
+              f"{res[f'drawn_{mode}']:.1f} /s")
         print(f"animation {mode}: release -> time-history redraw {stats(res[f'time_{mode}'])}")
         print(f"animation {mode}: release -> every visible plot ({res[f'nplots_{mode}']}) redrawn "
               f"{stats(res[f'all_{mode}'])}")
         print(f"animation {mode}: page frame rate {res[f'fps_{mode}']:.0f} /s; server CPU, one idle browser "
               f"{res[f'cpu_{mode}']:.1f} % of one core; websocket {res[f'bytes_{mode}'] / 1e3:.0f} kB during the clicks")
     for key in ("time", "all"):
-        on, off = np.median(res[f"{key}_on"] or [np.nan]), np.median(res[f"{key}_off"] or [np.nan])
-        print(f"ratio animation on / off, median release -> {'time history' if key == 'time' else 'every plot'}: "
-              f"{on / off:.2f}")
+        off = np.median(res[f"{key}_off"] or [np.nan])
+        for mode in ("on", "on-full"):
+            on = np.median(res[f"{key}_{mode}"] or [np.nan])
+            print(f"ratio animation {mode} / off, median release -> "
+                  f"{'time history' if key == 'time' else 'every plot'}: {on / off:.2f}")
     print(f"baseline (same run): point solve of the same case in-process {base_ms:.1f} ms -> "
           f"end-to-end (animation on) / solve = {np.median(res['time_on'] or [np.nan]) / base_ms:.1f}x")
     if res["readers"]:

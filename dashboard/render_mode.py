@@ -30,7 +30,7 @@ import re
 import threading
 
 REPORT_LABEL = "render report"  # the hidden input the page's script writes into (never shown)
-CHEAP_LABEL = "Cheap 3D (software rendering)"
+CHEAP_LABEL = "Cheap 3D"
 CHEAP_FPS = 4.0  # frames a second the 3D view is drawn at in the cheap mode
 CHEAP_DPR = 0.5  # render resolution in the cheap mode (device pixels per CSS pixel)
 RENDERER_CHARS = 120  # a renderer string is a short vendor/driver name
@@ -88,10 +88,12 @@ _SCRIPT = (
     "var V=null,R=null,last=0,timer=0,shown=0,sent='';"
     "var hook=function(){if(S.hooked)return true;V=viewer();var m=V&&V.mutable.current,"
     "sc=m&&m.scene,st=sc&&sc.__r3f&&sc.__r3f.root&&sc.__r3f.root.getState();if(!st)return false;R=st;"
-    # messages on arrival: viser's hidden-page path (drain, then ask for a frame)
-    "var orig=m.requestRender,busy=0;"
-    "var wrap=function(){if(S.cheap&&!busy&&m.drainMessageQueue&&m.getRenderRequestState==='ready'"
-    "&&m.messageQueue.length){busy=1;try{m.drainMessageQueue();}finally{busy=0;}}return orig.apply(this,arguments);};"
+    # messages on arrival: viser's hidden-page path (drain, then ask for a frame). In a microtask: viser also asks
+    # for frames from inside its own drain, which must not be re-entered
+    "var orig=m.requestRender,due=0;"
+    "var drain=function(){due=0;if(S.cheap&&m.drainMessageQueue&&m.getRenderRequestState==='ready'"
+    "&&m.messageQueue.length)m.drainMessageQueue();};"
+    "var wrap=function(){if(S.cheap&&!due){due=1;queueMicrotask(drain);}return orig.apply(this,arguments);};"
     "wrap.__spurdyn=1;m.requestRender=wrap;"
     "setInterval(function(){if(!m.requestRender.__spurdyn){orig=m.requestRender;m.requestRender=wrap;}},500);"
     # at most S.fps frames a second; a skipped frame asks for one at the next slot, so the last pose is drawn
@@ -104,14 +106,14 @@ _SCRIPT = (
     "var input=function(){var q=document.querySelector('label[for=\"'+window.__spurdynRenderU+'\"]');"
     "var r=q&&q.closest('.mantine-Flex-root');return r?r.querySelector('input'):null;};"
     "var report=function(force){var i=input();if(!i)return;var now=performance.now(),"
-    "fps=shown?Math.min(240,Math.round(10000*S.drawn/(now-shown))/10):0;"
+    "fps=shown&&now>shown?Math.min(240,Math.round(10000*(S.drawn-d0)/(now-shown))/10):0;"
     "var v='r1|'+S.renderer+'|'+(S.hooked?1:0)+'|'+(S.cheap?1:0)+'|'+fps.toFixed(1);"
     "var key=v.split('|').slice(0,4).join('|')+'|'+Math.round(fps);if(!force&&key===sent)return;sent=key;"
     "Object.getOwnPropertyDescriptor(HTMLInputElement.prototype,'value').set.call(i,v);"
     "i.dispatchEvent(new Event('input',{bubbles:true}));};"
-    "var start=setInterval(function(){if(hook()||performance.now()>60000){clearInterval(start);"
-    "shown=performance.now();S.drawn=0;report(true);setInterval(function(){report(false);"
-    "shown=performance.now();S.drawn=0;},2000);}},250);}"
+    "var d0=0,start=setInterval(function(){if(hook()||performance.now()>60000){clearInterval(start);"
+    "shown=performance.now();d0=S.drawn;report(true);setInterval(function(){report(false);"
+    "shown=performance.now();d0=S.drawn;},2000);}},250);}"
 )
 _HIDE_CSS = '<style>div.mantine-Flex-root:has(label[for="{uuid}"]){{display:none!important}}</style>'
 
