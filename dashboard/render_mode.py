@@ -12,8 +12,9 @@ What the cheap mode changes, all inside that one browser (a GPU presenter in the
 * messages are applied on arrival: viser 1.1.1's client otherwise applies any message queued behind a scene
   message at the next 3D frame, and with software WebGL the next frame waits for the one being rasterised
   (0.1-0.4 s here). viser itself applies them this way while the page is hidden (``document.hidden``);
-* the 3D view is drawn at most ``CHEAP_FPS`` frames a second (the renderer's ``render`` skips the others; the
-  last pose is always drawn);
+* fewer 3D frames: viser's requests for a frame are passed on at most ``CHEAP_FPS`` times a second (a request
+  makes viser draw for 250 ms; the last pose is always drawn). Skipping the renderer's draws instead was measured
+  slower: viser's frame loop kept spinning, and headless Chromium's software compositor with it;
 * at a lower resolution (viser's own ``fixedDpr`` setting, ``CHEAP_DPR``; its adaptive resolution otherwise).
 
 Measured first (docs/dashboard.md "Measured"): in headless Chromium the page's main thread spends 5-9 ms per 3D
@@ -31,7 +32,9 @@ import threading
 
 REPORT_LABEL = "render report"  # the hidden input the page's script writes into (never shown)
 CHEAP_LABEL = "Cheap 3D"
-CHEAP_FPS = 4.0  # frames a second the 3D view is drawn at in the cheap mode
+# viser's requests for 3D frames passed on a second in the cheap mode (each makes viser draw for 250 ms; about
+# 2-4 frames a second are drawn with software WebGL at CHEAP_DPR, the page reports the rate)
+CHEAP_FPS = 2.0
 CHEAP_DPR = 0.5  # render resolution in the cheap mode (device pixels per CSS pixel)
 RENDERER_CHARS = 120  # a renderer string is a short vendor/driver name
 SOFTWARE = ("swiftshader", "llvmpipe", "softpipe", "software", "microsoft basic render")  # viser's list + Windows
@@ -85,21 +88,23 @@ _SCRIPT = (
     "for(var f=k&&el[k],d=0;f&&d<400;f=f.return,d++){var v=f.memoizedProps&&f.memoizedProps.value;"
     "if(v&&v.mutable&&v.mutable.current&&Array.isArray(v.mutable.current.messageQueue)&&v.useDevSettings)"
     "return v;}return null;};"
-    "var V=null,R=null,last=0,timer=0,shown=0,sent='';"
+    "var V=null,R=null,shown=0,sent='';"
     "var hook=function(){if(S.hooked)return true;V=viewer();var m=V&&V.mutable.current,"
     "sc=m&&m.scene,st=sc&&sc.__r3f&&sc.__r3f.root&&sc.__r3f.root.getState();if(!st)return false;R=st;"
     # messages on arrival: viser's hidden-page path (drain, then ask for a frame). In a microtask: viser also asks
     # for frames from inside its own drain, which must not be re-entered
-    "var orig=m.requestRender,due=0;"
+    "var orig=m.requestRender,due=0,last=0,timer=0;"
     "var drain=function(){due=0;if(S.cheap&&m.drainMessageQueue&&m.getRenderRequestState==='ready'"
     "&&m.messageQueue.length)m.drainMessageQueue();};"
-    "var wrap=function(){if(S.cheap&&!due){due=1;queueMicrotask(drain);}return orig.apply(this,arguments);};"
+    # fewer frames: viser's request is passed on at most S.fps times a second (each draws for 250 ms); skipping
+    # the renderer's draws instead kept the frame loop spinning, and the software compositor with it (slower)
+    "var ask=function(){timer=0;last=performance.now();orig();};"
+    "var wrap=function(){if(!S.cheap)return orig.apply(this,arguments);if(!due){due=1;queueMicrotask(drain);}"
+    "var wait=S.fps>0?1000/S.fps-(performance.now()-last):0;if(wait<=0){last=performance.now();"
+    "return orig.apply(this,arguments);}if(!timer)timer=setTimeout(ask,wait);};"
     "wrap.__spurdyn=1;m.requestRender=wrap;"
     "setInterval(function(){if(!m.requestRender.__spurdyn){orig=m.requestRender;m.requestRender=wrap;}},500);"
-    # at most S.fps frames a second; a skipped frame asks for one at the next slot, so the last pose is drawn
-    "var gl=st.gl,render=gl.render;gl.render=function(a,b){var now=performance.now();"
-    "if(S.cheap&&S.fps>0&&now-last<1000/S.fps){S.skipped++;if(!timer)timer=setTimeout(function(){timer=0;"
-    "R.invalidate();},1000/S.fps-(now-last));return;}last=now;S.drawn++;return render.call(this,a,b);};"
+    "var gl=st.gl,render=gl.render;gl.render=function(a,b){S.drawn++;return render.call(this,a,b);};"
     "S.hooked=true;return true;};"
     "window.__spurdynRender=function(on,fps,dpr){hook();S.cheap=!!on&&S.hooked;S.fps=fps;S.dpr=dpr;"
     "if(V)V.useDevSettings.set({fixedDpr:S.cheap?dpr:null});if(R)R.invalidate();report(true);};"
@@ -153,9 +158,9 @@ class RenderModes:
         browser's mode changes (private mode: its own scene's frame rate)."""
         note = gui.add_markdown("", order=order, visible=False)
         toggle = gui.add_checkbox(CHEAP_LABEL, True, order=order + 0.1, visible=False,
-                                  hint=f"this browser draws WebGL on its CPU: the gears are drawn {CHEAP_FPS:g} "
-                                       f"times a second at a lower resolution, so the plots never wait for them; "
-                                       f"off: full rate and resolution")
+                                  hint="this browser draws WebGL on its CPU: the gears are drawn a few times a "
+                                       "second at a lower resolution, so the plots never wait for them; off: full "
+                                       "rate and resolution")
         report = gui.add_text(REPORT_LABEL, "", order=order + 0.2)
         if self.firewall is not None:
             self.firewall.allow_report(report, report_check)
@@ -200,6 +205,8 @@ class RenderModes:
             want = b.chosen if b.chosen is not None else is_software(b.renderer)
         if first or want != b.cheap or (want and b.hooked and not b.applied):
             self._set(b, want)
+        else:
+            self._show(b)
 
     def _chosen(self, client_id, event) -> None:
         if getattr(event, "client", None) is None:  # set by the server, not the user
@@ -225,11 +232,18 @@ class RenderModes:
         if changed and b.on_change is not None:
             b.on_change(cheap)
 
+    def _show(self, b: _Browser) -> None:
+        """The note again (the drawn frame rate the page reported changed)."""
+        text = self.note_text(b)
+        if text != b.note.content:
+            b.note.content = text
+
     @staticmethod
     def note_text(b: _Browser) -> str:
         """The plain-words note (nothing the page sent is in it: the renderer is named by our own word list)."""
+        rate = f"{b.fps:.0f}" if b.applied and b.fps >= 0.5 else "a few"  # the page's own count, a bounded number
         if b.renderer is None or not is_software(b.renderer):
-            return "" if not b.cheap else f"3D view: cheap mode on (the gears animate at {CHEAP_FPS:g} frames/s)"
+            return "" if not b.cheap else f"3D view: cheap mode on (the gears animate at {rate} frames/s)"
         word = next(w for w in SOFTWARE if w in b.renderer.lower())
         if not b.cheap:
             return (f"software 3D rendering detected ({word}): cheap mode off, so the plots may wait behind 3D "
@@ -237,5 +251,4 @@ class RenderModes:
         if not b.hooked:
             return (f"software 3D rendering detected ({word}): this page's viewer could not be switched to the "
                     f"cheap mode; turn “Animate 3D” off if the plots lag")
-        return (f"software 3D rendering detected ({word}): the gears animate at {CHEAP_FPS:g} frames/s, "
-                f"lower resolution")
+        return f"software 3D rendering detected ({word}): the gears animate at {rate} frames/s, lower resolution"

@@ -62,14 +62,15 @@ def test_a_software_renderer_gets_the_cheap_mode_and_may_turn_it_off():
     report.user_sets(f"r1|{SWIFT}|1|0|2.5", client)
     state = modes.state(7)
     assert state["software"] and state["cheap"] and changes == [True]
-    assert _commands(gui) and "__spurdynRender(1,4,0.5)" in _commands(gui)[-1]
+    assert _commands(gui) and "__spurdynRender(1,2,0.5)" in _commands(gui)[-1]
     assert toggle.visible is True
-    assert "software 3D rendering detected (swiftshader): the gears animate at 4 frames/s, lower resolution" \
+    assert "software 3D rendering detected (swiftshader): the gears animate at a few frames/s, lower resolution" \
         in gui.markdowns[0].content
     report.user_sets(f"r1|{SWIFT}|1|1|3.9", client)  # the page applied it: nothing more is sent
     n = len(_commands(gui))
     report.user_sets(f"r1|{SWIFT}|1|1|3.1", client)
     assert len(_commands(gui)) == n and modes.state(7)["applied"]
+    assert "the gears animate at 3 frames/s, lower resolution" in gui.markdowns[0].content  # the page's count
     toggle.user_sets(False, client)  # the user's override wins over the detection from now on
     assert modes.state(7)["cheap"] is False and changes == [True, False]
     assert "__spurdynRender(0," in _commands(gui)[-1] and "cheap mode off" in gui.markdowns[0].content

@@ -59,7 +59,7 @@ def test_a_software_renderer_is_put_in_the_cheap_mode_and_may_leave_it(dash, tmp
         try:
             page.wait_for_function(f"() => (document.querySelector('{PLOT_PATH}')?.getAttribute('d') || '')"
                                    ".length > 100", timeout=240_000)
-            note = page.get_by_text("software 3D rendering detected (swiftshader): the gears animate at 4 frames/s")
+            note = page.get_by_text("software 3D rendering detected (swiftshader): the gears animate at")
             note.wait_for(timeout=60_000)
             assert note.is_visible()
             state = _wait(lambda: page.evaluate(PAGE_STATE)["cheap"] and page.evaluate(PAGE_STATE))
