@@ -9,12 +9,12 @@ the cheap mode unless its user turned it off, and sends that browser alone the c
 
 What the cheap mode changes, all inside that one browser (a GPU presenter in the shared mode is not slowed):
 
-* messages are applied on arrival: viser 1.1.1's client otherwise applies any message queued behind a scene
-  message at the next 3D frame, and with software WebGL the next frame waits for the one being rasterised
-  (0.1-0.4 s here). viser itself applies them this way while the page is hidden (``document.hidden``);
-* fewer 3D frames: viser's requests for a frame are passed on at most ``CHEAP_FPS`` times a second (a request
-  makes viser draw for 250 ms; the last pose is always drawn). Skipping the renderer's draws instead was measured
-  slower: viser's frame loop kept spinning, and headless Chromium's software compositor with it;
+* a GUI message (a plot, the status line) is applied on arrival: viser 1.1.1's client otherwise applies any
+  message queued behind a scene message at the next 3D frame, and with software WebGL the next frame waits for
+  the one being rasterised (0.1-0.7 s here). viser itself drains its queue this way while the page is hidden;
+* fewer 3D frames: viser's requests for a frame become at most ``CHEAP_FPS`` single frames a second (viser's
+  own request draws for 250 ms after it; the last pose is always drawn). Skipping the renderer's draws instead
+  was measured slower: viser's frame loop kept spinning, and headless Chromium's software compositor with it;
 * at a lower resolution (viser's own ``fixedDpr`` setting, ``CHEAP_DPR``; its adaptive resolution otherwise).
 
 Measured first (docs/dashboard.md "Measured"): in headless Chromium the page's main thread spends 5-9 ms per 3D
@@ -32,9 +32,8 @@ import threading
 
 REPORT_LABEL = "render report"  # the hidden input the page's script writes into (never shown)
 CHEAP_LABEL = "Cheap 3D"
-# viser's requests for 3D frames passed on a second in the cheap mode (each makes viser draw for 250 ms; about
-# 2-4 frames a second are drawn with software WebGL at CHEAP_DPR, the page reports the rate)
-CHEAP_FPS = 2.0
+# 3D frames a second at most in the cheap mode (viser's heartbeat adds one a second; the page reports the rate)
+CHEAP_FPS = 3.0
 CHEAP_DPR = 0.5  # render resolution in the cheap mode (device pixels per CSS pixel)
 RENDERER_CHARS = 120  # a renderer string is a short vendor/driver name
 SOFTWARE = ("swiftshader", "llvmpipe", "softpipe", "software", "microsoft basic render")  # viser's list + Windows
@@ -91,17 +90,22 @@ _SCRIPT = (
     "var V=null,R=null,shown=0,sent='';"
     "var hook=function(){if(S.hooked)return true;V=viewer();var m=V&&V.mutable.current,"
     "sc=m&&m.scene,st=sc&&sc.__r3f&&sc.__r3f.root&&sc.__r3f.root.getState();if(!st)return false;R=st;"
-    # messages on arrival: viser's hidden-page path (drain, then ask for a frame). In a microtask: viser also asks
-    # for frames from inside its own drain, which must not be re-entered
+    # a GUI message (a plot, the status) is applied on arrival with whatever is queued before it: viser's
+    # hidden-page path (drain, then ask for a frame). Only then: draining every scene message on arrival made
+    # React re-render the gears 25 times a second instead of once a frame (measured slower). In a microtask:
+    # viser also asks for frames from inside its own drain, which must not be re-entered
     "var orig=m.requestRender,due=0,last=0,timer=0;"
     "var drain=function(){due=0;if(S.cheap&&m.drainMessageQueue&&m.getRenderRequestState==='ready'"
     "&&m.messageQueue.length)m.drainMessageQueue();};"
-    # fewer frames: viser's request is passed on at most S.fps times a second (each draws for 250 ms); skipping
-    # the renderer's draws instead kept the frame loop spinning, and the software compositor with it (slower)
-    "var ask=function(){timer=0;last=performance.now();orig();};"
-    "var wrap=function(){if(!S.cheap)return orig.apply(this,arguments);if(!due){due=1;queueMicrotask(drain);}"
+    # fewer frames: viser's requests become at most S.fps single frames a second (R3F's invalidate; viser's own
+    # request draws for 250 ms after each); skipping the renderer's draws instead kept the frame loop spinning,
+    # and the software compositor with it (measured slower)
+    "var ask=function(){timer=0;last=performance.now();R.invalidate();};"
+    "var gui=function(q){return q.type.indexOf('Gui')===0||q.type.indexOf('Notification')>=0;};"
+    "var wrap=function(){if(!S.cheap)return orig.apply(this,arguments);"
+    "if(!due&&m.messageQueue.some(gui)){due=1;queueMicrotask(drain);}"
     "var wait=S.fps>0?1000/S.fps-(performance.now()-last):0;if(wait<=0){last=performance.now();"
-    "return orig.apply(this,arguments);}if(!timer)timer=setTimeout(ask,wait);};"
+    "return S.fps>0?R.invalidate():orig.apply(this,arguments);}if(!timer)timer=setTimeout(ask,wait);};"
     "wrap.__spurdyn=1;m.requestRender=wrap;"
     "setInterval(function(){if(!m.requestRender.__spurdyn){orig=m.requestRender;m.requestRender=wrap;}},500);"
     "var gl=st.gl,render=gl.render;gl.render=function(a,b){S.drawn++;return render.call(this,a,b);};"

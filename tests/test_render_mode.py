@@ -62,7 +62,7 @@ def test_a_software_renderer_gets_the_cheap_mode_and_may_turn_it_off():
     report.user_sets(f"r1|{SWIFT}|1|0|2.5", client)
     state = modes.state(7)
     assert state["software"] and state["cheap"] and changes == [True]
-    assert _commands(gui) and "__spurdynRender(1,2,0.5)" in _commands(gui)[-1]
+    assert _commands(gui) and "__spurdynRender(1,3,0.5)" in _commands(gui)[-1]
     assert toggle.visible is True
     assert "software 3D rendering detected (swiftshader): the gears animate at a few frames/s, lower resolution" \
         in gui.markdowns[0].content
