@@ -17,8 +17,9 @@ What the cheap mode changes, all inside that one browser (a GPU presenter in the
   was measured slower: viser's frame loop kept spinning, and headless Chromium's software compositor with it;
 * at a lower resolution (viser's own ``fixedDpr`` setting, ``CHEAP_DPR``; its adaptive resolution otherwise).
 
-Measured first (docs/dashboard.md "Measured"): in headless Chromium the page's main thread spends 5-9 ms per 3D
-frame and the GPU process (SwiftShader) 50-90 % of a core, so the cost is the rasterising, not React. The hooks
+Measured first (docs/dashboard.md, benchmarks/bench_render_mode.py): in headless Chromium the page's main thread
+spends 2-9 ms per 3D frame and the GPU process (SwiftShader) 50-180 % of a core, so the cost is the rasterising,
+not React. The hooks
 reach viser's viewer context through React's fiber of the canvas (viser 1.1.1 has no API for it); if they are
 not found the report says so (``hooked`` 0) and the note says the mode could not be applied.
 """
@@ -70,12 +71,12 @@ def is_software(renderer: str) -> bool:
 
 
 # The page's script (constant; the only server value is the report input's uuid, set before it as a JSON string).
-# It reports the renderer once the viewer is found, then every second when the drawn frame rate changed by 1/s
-# or more. __spurdynRender(on, fps, dpr) switches the cheap mode.
+# It reports the renderer once the viewer is found (or after 60 s without it), then every 2 s if the frames it
+# drew a second (rounded) changed. __spurdynRender(on, fps, dpr) switches the cheap mode.
 _SCRIPT = (
     "window.__spurdynRenderU=U;"
     "if(!window.__spurdynRenderOn){window.__spurdynRenderOn=1;"
-    "var S=window.__spurdynRenderState={cheap:false,fps:0,dpr:0,hooked:false,drawn:0,skipped:0,renderer:''};"
+    "var S=window.__spurdynRenderState={cheap:false,fps:0,dpr:0,hooked:false,drawn:0,renderer:''};"
     "try{var c=document.createElement('canvas'),g=c.getContext('webgl2')||c.getContext('webgl'),"
     "x=g&&g.getExtension('WEBGL_debug_renderer_info');"
     "S.renderer=g?String(x?g.getParameter(x.UNMASKED_RENDERER_WEBGL):g.getParameter(g.RENDERER)):'no WebGL';"
