@@ -37,6 +37,7 @@ from collections import OrderedDict, deque
 import msgspec
 
 from .rate_log import RateLimitedLog
+from .token_bucket import TokenBucket
 
 # --- the policy: every client -> server message type the dashboard accepts, and nothing else -----------------------
 # Recorded from a real Chromium page on the dashboard (load, slider clicks and drags, typing, buttons, checkboxes,
@@ -64,33 +65,6 @@ PENALTY_MEMORY_S = 120.0  # an address's strikes are forgotten after this long w
 REFUSED_WAIT_S = 3.0  # an over-the-limit connection that sends no camera message is closed after this
 UPLOAD_MAX_BYTES = 1_000_000  # default cap of an opted-in upload
 CLOSE_POLICY = 1008  # websocket close code "policy violation"
-
-
-class TokenBucket:
-    """``rate_per_s`` tokens a second up to ``capacity``; ``take()`` spends one if there is one."""
-
-    __slots__ = ("rate", "capacity", "tokens", "t", "_clock")
-
-    def __init__(self, rate_per_s: float, capacity: float, clock=time.monotonic):
-        self.rate, self.capacity, self.tokens, self._clock = rate_per_s, capacity, capacity, clock
-        self.t = clock()
-
-    def _refill(self) -> None:
-        now = self._clock()
-        self.tokens = min(self.capacity, self.tokens + (now - self.t) * self.rate)
-        self.t = now
-
-    def take(self) -> bool:
-        self._refill()
-        if self.tokens >= 1.0:
-            self.tokens -= 1.0
-            return True
-        return False
-
-    def wait_s(self) -> float:
-        """Seconds until a token is there (0 if one is)."""
-        self._refill()
-        return 0.0 if self.tokens >= 1.0 else (1.0 - self.tokens) / self.rate
 
 
 class _Upload:
