@@ -174,6 +174,7 @@ def test_echoed_text_stays_short(dash, presenter):
     assert max(sizes, default=0) < 3000, max(sizes)
 
 
+@pytest.mark.slow  # 56 s: every input of the page gets every bad value at 18 a second (the firewall's GUI rate)
 def test_crafted_values_raise_no_traceback(dash, presenter, capfd):
     d, loop, url = dash
     (viewer,) = wa.connect(loop, url)
