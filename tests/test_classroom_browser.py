@@ -100,6 +100,7 @@ def test_viewer_disabled_presenter_unlocks(pw):
         server.stop()
 
 
+@pytest.mark.slow  # 30-35 s (CI runs it; the default suite reached 9 min 52 s in a fresh clone)
 @pytest.mark.timeout(400)
 def test_page_reconnects_after_server_restart_and_shows_saved_state(pw, tmp_path):
     state = tmp_path / "room.json"

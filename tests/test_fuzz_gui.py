@@ -41,6 +41,7 @@ def _refusals(markdown: str) -> set[str]:
     return set(re.findall(r"Refused: [^<]*", markdown))
 
 
+@pytest.mark.slow  # 37 s (CI runs it; the default suite reached 9 min 52 s in a fresh clone)
 @pytest.mark.timeout(420)
 def test_gui_fuzz_over_the_wire(server):
     loop = vc.Loop()
