@@ -3,9 +3,10 @@ tables that cost O(N·N_e) multiply-adds, and a transient that converges in abou
 
 Tables (prepare_long). Within a regime one coarse step is s ↦ A s + b with A periodic in the mesh period and b
 linear in the forcing samples f = F ± κ/2 − ē'' at the 2m + 1 half-sub-step points of the step:
-b = b_κ[k mod N] − Σ_j C_j[k mod N]·ē''_j. A, C and b_κ are computed for one mesh period; the N·N_e coarse
-offsets are then 2m + 1 multiply-adds per regime and component. The sub-step offsets that only the crossing and
-turning-point code needs are not stored: rk4.sub_offset computes them on demand from the weights W.
+b = b_κ[k mod N] − Σ_j C_j[k mod N]·ē''_j. A, C and b_κ are computed for one mesh period; an offset is then
+2m + 1 multiply-adds per component. Those of drive contact are tabulated for the N·N_e steps; those of free
+flight and backside contact are computed when a step needs them (switching.coarse_offset), and so are the
+sub-step offsets that only the crossing and turning-point code needs (rk4.sub_offset, from the weights W).
 
 Transient (hunting_solve). With the damping of gears (ζ ~ 0.01) a forcing period of N_e ~ 10³ mesh periods damps
 a disturbance by e^(−2πζN_e/Ω) ~ 1e-30: one period from any start is the transient, and the next one is already
@@ -30,7 +31,7 @@ from .coefficients import regime_of
 from .jit import HOT, JIT
 from .rk4 import _weights, rk4_affine
 from .steady import DIVERGENCE_BOUND, record
-from .switching import step_exact
+from .switching import coarse_offset, step_exact
 
 # Forcing periods of at least this many mesh periods get the tables and the transient of this module (with many
 # harmonics: integrator.shared_tables). Shorter ones keep the per-period Poincaré test of runner.transient, whose
@@ -43,8 +44,10 @@ LEAD_MARGIN = 1e-3  # the lead-in damps an O(1) start to this fraction of tol (l
 @njit(**JIT)
 def prepare_long(par, ipar, kd, kb, g2, g0, g1, s2, s1):
     """Tables of a long forcing period from speed-independent ones (ē'' = s2·g2, ē = g0, ē' = s1·g1; see
-    integrator.base_for): A (3, N(m+1), 4) as prepare_from, B (3, N·N_e, 2) coarse offsets only, E (N·N_e, 2)
-    = (ē, ē') on the coarse grid, W (3, N·m, 6) the sub-step offset weights (rk4._weights)."""
+    integrator.base_for; s2 = Ω², as switching.coarse_offset assumes): A (3, N(m+1), 4) as prepare_from; B
+    (3, N·N_e, 2) the coarse offsets of drive contact only (B[2]); E (N·N_e, 2) = (ē, ē') on the coarse grid;
+    W (3, N·m, 6) the sub-step offset weights (rk4._weights); F (3, N(2m+2), 2) the factors b_κ and C of every
+    regime's coarse offsets (switching.coarse_offset)."""
     c, load, h, psi = par[0], par[1], par[3], par[5]
     n, ne, m = ipar[0], ipar[1], ipar[2]
     nf = n * ne
@@ -53,7 +56,7 @@ def prepare_long(par, ipar, kd, kb, g2, g0, g1, s2, s1):
     E[:, 0] = g0
     E[:, 1] = s1 * g1
     if par[4] > 0.0:  # tanh smoothing integrates the nonlinear equation directly: no regime maps needed
-        return np.zeros((3, 1, 4)), np.zeros((3, 1, 2)), E, np.zeros((3, 1, 6))
+        return np.zeros((3, 1, 4)), np.zeros((3, 1, 2)), E, np.zeros((3, 1, 6)), np.zeros((3, 1, 2))
     A = np.empty((3, n * (m + 1), 4))
     W = np.empty((3, n * m, 6))
     C = np.zeros((3, n, 2 * m + 1, 2))
@@ -92,18 +95,56 @@ def prepare_long(par, ipar, kd, kb, g2, g0, g1, s2, s1):
                 f = load if r == 1 else (load + 0.5 * kd[2 * kk * m + j] if r == 2 else load - 0.5 * kb[2 * kk * m + j])
                 bk[r, kk, 0] += C[r, kk, j, 0] * f
                 bk[r, kk, 1] += C[r, kk, j, 1] * f
-    B = np.empty((3, nf, 2))
-    for k in range(nf):
-        kk = k % n
-        j0 = 2 * k * m
-        for r in range(3):
-            sz, sv = 0.0, 0.0
+    # The drive-contact offsets are tabulated (most steps of a gear's response are in contact); the free-flight
+    # and backside ones are computed when a step needs them (switching.coarse_offset) from their factors F: b_κ in
+    # rows 0…N−1, then C row by row. A table of all 3·N·N_e offsets took 3-5 ms a speed, more than the record's
+    # steps; computing every offset at its step instead made a contact step 4x slower (a 9-term dependency chain).
+    F = np.empty((3, n * (2 * m + 2), 2))
+    for r in range(3):
+        for kk in range(n):
+            F[r, kk, 0], F[r, kk, 1] = bk[r, kk, 0], bk[r, kk, 1]
             for j in range(2 * m + 1):
-                sz += C[r, kk, j, 0] * g2[j0 + j]
-                sv += C[r, kk, j, 1] * g2[j0 + j]
-            B[r, k, 0] = bk[r, kk, 0] - s2 * sz
-            B[r, k, 1] = bk[r, kk, 1] - s2 * sv
-    return A, B, E, W
+                F[r, n + kk * (2 * m + 1) + j, 0] = C[r, kk, j, 0]
+                F[r, n + kk * (2 * m + 1) + j, 1] = C[r, kk, j, 1]
+    B = np.empty((3, nf, 2))  # rows of regimes 0 and 1 (backside, free flight) are not filled: see F
+    _drive_offsets(B, F, g2, n, m, ne, s2)
+    return A, B, E, W, F
+
+
+@njit(**HOT)
+def _drive_offsets(B, F, g2, n, m, ne, s2):
+    """B[2] ← the drive-contact coarse offsets from their factors F, four steps at a time: their sums run side by
+    side in registers, each over its 2m + 1 samples in the order switching.coarse_offset uses (the same bits).
+    One step's sum is a chain of dependent multiply-adds; one step after the other, the table took ~12 ns a step
+    of waiting on that chain."""
+    w = 2 * m + 1
+    nf = n * ne
+    k = 0
+    while k + 4 <= nf:
+        z0, v0, z1, v1, z2, v2, z3, v3 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        q0, q1, q2, q3 = (n + (k % n) * w, n + ((k + 1) % n) * w, n + ((k + 2) % n) * w,
+                          n + ((k + 3) % n) * w)
+        j0 = 2 * k * m
+        for j in range(w):
+            g = g2[j0 + j]
+            z0 += F[2, q0 + j, 0] * g
+            v0 += F[2, q0 + j, 1] * g
+            g = g2[j0 + 2 * m + j]
+            z1 += F[2, q1 + j, 0] * g
+            v1 += F[2, q1 + j, 1] * g
+            g = g2[j0 + 4 * m + j]
+            z2 += F[2, q2 + j, 0] * g
+            v2 += F[2, q2 + j, 1] * g
+            g = g2[j0 + 6 * m + j]
+            z3 += F[2, q3 + j, 0] * g
+            v3 += F[2, q3 + j, 1] * g
+        for i, sz, sv in ((0, z0, v0), (1, z1, v1), (2, z2, v2), (3, z3, v3)):
+            kk = (k + i) % n
+            B[2, k + i, 0] = F[2, kk, 0] - s2 * sz
+            B[2, k + i, 1] = F[2, kk, 1] - s2 * sv
+        k += 4
+    for kr in range(k, nf):
+        B[2, kr, 0], B[2, kr, 1] = coarse_offset(2, kr, F, g2, n, m, s2)
 
 
 @njit(**JIT)

@@ -125,8 +125,8 @@ def tables(model, speed: float, options=None):
         om = float(speed)
         if long_forcing(packed, options):
             kd, kb, g2, g0, g1, et = base_for(model, n, packed)
-            A, B, E, W = prepare_long(packed[0], packed[1], kd, kb, g2, g0, g1, om * om, om)
-            hit = packed + (A, B, E, (W, g2, kd, kb, et))
+            A, B, E, W, F = prepare_long(packed[0], packed[1], kd, kb, g2, g0, g1, om * om, om)
+            hit = packed + (A, B, E, (W, g2, kd, kb, et, F))
         elif shared_tables(packed):
             hit = packed + prepare_from(packed[0], packed[1], *base_for(model, n, packed)[:5], om * om, om) + (no_lazy(),)
         else:

@@ -62,6 +62,19 @@ def affine_onfly(t, length, r, m, par, ka, kp, ea, ep, ne, et):
 
 
 @njit(**HOT)
+def affine_from(t, length, r, co, par, ka, kp, ea, ep, ne, et):
+    """affine_onfly(t, length, r, 1, …) given co = coefs_at(t): the same bits, one harmonic sum fewer. Returns the
+    map and the coefficients at t + length (where the next partial step of a crossing starts)."""
+    c, load, om, psi = par[0], par[1], par[2], par[5]
+    k0, f0 = _force(r, co[0], co[1], co[2], load)
+    kd, kb, e2 = coefs_at(t + 0.5 * length, om, ka, kp, psi, ea, ep, ne, et)
+    kh, fh = _force(r, kd, kb, e2, load)
+    end = coefs_at(t + length, om, ka, kp, psi, ea, ep, ne, et)
+    k1, f1 = _force(r, end[0], end[1], end[2], load)
+    return _compose((1.0, 0.0, 0.0, 1.0, 0.0, 0.0), rk4_affine(k0, kh, k1, f0, fh, f1, length, c)), end
+
+
+@njit(**HOT)
 def _rk4_offset(k0, kh, k1, f0, fh, f1, h, c):
     """The offset b of the RK4 map (the constant column of rk4_affine) alone."""
     hh = 0.5 * h
@@ -188,7 +201,7 @@ def sub_offset(rr, kf, i, B, lz, par, ipar):
     """Offset (b_z, b_v) of RK4 sub-step i of coarse step kf in regime rr − 1.
 
     From B's sub-step rows when it has them (prepare_from); tables of a long forcing period keep coarse rows only
-    (prepare_long) and the offset is W·(f0, f½, f1) from lz = (W, g2, κ_d, κ_b, et): the same products in the same
+    (prepare_long) and the offset is W·(f0, f½, f1) from lz = (W, g2, κ_d, κ_b, et, F): the same products in the same
     order as prepare_from, so both give the same bits."""
     n, ne, m = ipar[0], ipar[1], ipar[2]
     nf = n * ne

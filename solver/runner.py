@@ -23,9 +23,10 @@ from .switching import step_exact
 
 @njit(**JIT)
 def no_lazy():
-    """The lazy-table bundle (W, g2, κ_d, κ_b, et) of tables that store their sub-step rows and sum the error's
-    harmonics off the grid (rk4.sub_offset, coefficients.error_interp): empty arrays of the right types."""
-    return np.zeros((3, 1, 6)), np.zeros(1), np.zeros(1), np.zeros(1), np.zeros((1, 5))
+    """The lazy-table bundle (W, g2, κ_d, κ_b, et, F) of tables that store their sub-step rows and every coarse
+    offset, and sum the error's harmonics off the grid (rk4.sub_offset, coefficients.error_interp,
+    switching.coarse_offset): empty arrays of the right types."""
+    return np.zeros((3, 1, 6)), np.zeros(1), np.zeros(1), np.zeros(1), np.zeros((1, 5)), np.zeros((3, 1, 2))
 
 
 @njit(**HOT)
@@ -174,8 +175,8 @@ def solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, long, base, cap, tol, p
     hv = np.empty(1)
     hc = np.empty(1, dtype=np.int8)
     if long:  # a long forcing period: coarse tables, transient of about one period
-        A, B, E, W = prepare_long(par, ipar, base[0], base[1], base[2], base[3], base[4], om * om, om)
-        lz = (W, base[2], base[0], base[1], base[5])
+        A, B, E, W, F = prepare_long(par, ipar, base[0], base[1], base[2], base[3], base[4], om * om, om)
+        lz = (W, base[2], base[0], base[1], base[5], F)
         nrec = ne
         rpx = np.empty(nrec + 1)
         rpv = np.empty(nrec + 1)

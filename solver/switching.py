@@ -6,7 +6,8 @@ import math
 from numba import njit
 
 from .jit import HOT
-from .rk4 import affine_onfly, sub_offset
+from .coefficients import coefs_at
+from .rk4 import affine_from, sub_offset
 
 
 @njit(**HOT)
@@ -75,6 +76,22 @@ def _hermite_root(p0, m0, p1, m1, zb, hi):
     return th
 
 
+@njit(inline="always", **HOT)
+def coarse_offset(r, kf, F, g2, n, m, s2):
+    """Offset (b_z, b_v) of coarse step kf in regime r − 1 from the factors F of a long forcing period
+    (hunting.prepare_long: b_κ in rows 0…N−1, then C_j row by row) and the speed-independent ē'' samples g2 (ē'' =
+    s2·g2): b = b_κ − s2·Σ_j C_j·g2_j, the 2m + 1 samples of the step."""
+    kk = kf % n
+    q = n + kk * (2 * m + 1)
+    j0 = 2 * kf * m
+    sz, sv = 0.0, 0.0
+    for j in range(2 * m + 1):
+        g = g2[j0 + j]
+        sz += F[r, q + j, 0] * g
+        sv += F[r, q + j, 1] * g
+    return F[r, kk, 0] - s2 * sz, F[r, kk, 1] - s2 * sv
+
+
 # inline="always": numba inlines this at its callers (the record and the transient loops). A call passing the
 # ~16 arguments (a dozen arrays) of the common crossing-free step cost 2-4x the step itself (measured on the
 # full hunting-cycle spectrum: 150 -> 40-60 ns a step at load 12, the same bits); the crossing path stays a call.
@@ -89,8 +106,12 @@ def step_exact(z, v, r, kf, A, B, jac, J, dur, par, ipar, ka, kp, ea, ep, lz):
     ki = kf % ipar[0]
     rr = r + 1
     a0, a1, a2, a3 = A[rr, ki, 0], A[rr, ki, 1], A[rr, ki, 2], A[rr, ki, 3]
-    z1 = a0 * z + a1 * v + B[rr, kf, 0]
-    v1 = a2 * z + a3 * v + B[rr, kf, 1]
+    if rr == 2 or lz[5].shape[1] == 1:
+        bz, bv = B[rr, kf, 0], B[rr, kf, 1]
+    else:  # a long forcing period tabulates drive contact only (hunting.prepare_long)
+        bz, bv = coarse_offset(rr, kf, lz[5], lz[1], ipar[0], ipar[2], par[2] * par[2])
+    z1 = a0 * z + a1 * v + bz
+    v1 = a2 * z + a3 * v + bv
     inside = (r == 1 and z1 > 0.5) or (r == -1 and z1 < -0.5) or (r == 0 and -0.5 <= z1 <= 0.5)
     if inside and v * v1 < 0.0:
         # a turning point inside the step: a graze is possible only near a boundary (the Hermite cubic cannot
@@ -137,8 +158,12 @@ def _substep(z, v, r, t, length, a, jac, J, dur, par, ipar, ka, kp, ea, ep, et):
     coefficients: solver.rk4.affine_onfly)."""
     h = length
     ne = ipar[1]
+    om, psi = par[2], par[5]
     rr = r + 1
     ncross = 0
+    # the coefficients at t, once a crossing needs them; then each partial step's end gives the next one's start
+    co = (0.0, 0.0, 0.0)
+    have_co = False
     while True:
         z1 = a[0] * z + a[1] * v + a[4]
         v1 = a[2] * z + a[3] * v + a[5]
@@ -168,8 +193,12 @@ def _substep(z, v, r, t, length, a, jac, J, dur, par, ipar, ka, kp, ea, ep, et):
         g_lo = z - zb
         th = _hermite_root(z, length * v, z1, length * v1, zb, cross_hi)
         lo, hi = 0.0, cross_hi
+        if not have_co:
+            co = coefs_at(t, om, ka, kp, psi, ea, ep, ne, et)
+            have_co = True
         for _ in range(12):
-            sub = affine_onfly(t, th * length, r, 1, par, ka, kp, ea, ep, ne, et)
+            th_sub = th
+            sub, end = affine_from(t, th * length, r, co, par, ka, kp, ea, ep, ne, et)
             zt = sub[0] * z + sub[1] * v + sub[4]
             vt = sub[2] * z + sub[3] * v + sub[5]
             g = zt - zb
@@ -199,4 +228,6 @@ def _substep(z, v, r, t, length, a, jac, J, dur, par, ipar, ka, kp, ea, ep, et):
         ncross += 1
         if length <= 1e-15 * h:
             return z, v, r, ncross
-        a = affine_onfly(t, length, r, 1, par, ka, kp, ea, ep, ne, et)
+        # t is now t + θ·length, where the last Newton map ended if it was taken at this θ (the same bits)
+        co = end if th_sub == th else coefs_at(t, om, ka, kp, psi, ea, ep, ne, et)
+        a, end = affine_from(t, length, r, co, par, ka, kp, ea, ep, ne, et)
