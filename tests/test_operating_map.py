@@ -81,3 +81,20 @@ def test_cli_writes_the_map(tmp_path):
     assert d["torques_Nm"] == [300.0, 470.0] and len(d["speeds"]) == 5 and len(d["hysteresis"]) == 2
     assert set(d) >= {"forward", "backward", "pinion_rpm", "backlash_m", "elapsed_s"}
     assert not list(tmp_path.glob("*.tmp*"))
+
+
+def test_a_period_that_grows_after_the_sweep_is_unbounded(monkeypatch):
+    """K_v's period from a state that overflows gives no force (NaN, no overflow warning), and a cell whose K_v period
+    grows without bound is shown unbounded, its max x̄ not as data."""
+    import warnings
+
+    from solver.analysis import operating_map as om
+
+    model = CASE.replace(torque_Nm=300.0).to_model()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert np.isnan(om._steady_force_peak(model, 1.0, (1e300, 1e300), 1, None))
+    monkeypatch.setattr(om, "_steady_force_peak", lambda *a, **k: float("nan"))
+    m = operating_map(CASE, [300.0], SPEEDS[:3], directions=("forward",), workers=1)
+    assert set(m.status.ravel()) == {"unbounded"} and np.all(m.regime == REGIMES.index("unbounded"))
+    assert np.all(np.isnan(m.max_x)) and np.all(np.isnan(m.k_v))

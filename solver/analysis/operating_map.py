@@ -13,7 +13,9 @@ more than notable.BRANCH_TOL backlashes in max x̄), and the pinion speed in rpm
 Regimes (REGIMES, the integer codes of `regime`): no_loss / single_sided / double_sided from the steady contact
 fractions (regimes.classify_fractions, Kahraman & Singh); "chaotic" = bounded but no period found up to
 options.max_period forcing periods within the transient cap (the sweep's not_periodic: chaotic or
-quasi-periodic; no Lyapunov test per cell); "unbounded" = the growth test of validity.py or a divergence.
+quasi-periodic; no Lyapunov test per cell); "unbounded" = the growth test of validity.py or a divergence, in
+the sweep or in the K_v period integrated after it (a response that still grows: seen with the whole error
+spectrum at light load, where the sweep's record stayed bounded and the next period overflowed).
 A beyond-validity cell keeps its contact regime; its status says beyond_validity.
 """
 from __future__ import annotations
@@ -52,7 +54,7 @@ def _steady_force_peak(model, speed: float, state, period: int, options, kappa_g
     κ repeats every mesh period and, on a grid of n steps a period, its argument iΩτ = 2π i s/n does not depend on
     the speed: ``kappa_grid`` (n -> (κ_drive, κ_coast) on one period) keeps it across the speeds of a sweep."""
     from ..integrator import tables
-    from ..steady import record
+    from ..steady import DIVERGENCE_BOUND, record
     from .dynamic_factor import _g, _peak
 
     par, ipar, ka, kp, ea, ep, A, B, E, lz = tables(model, speed, options)
@@ -62,6 +64,8 @@ def _steady_force_peak(model, speed: float, state, period: int, options, kappa_g
     px, pv, stats, dur = np.empty(nper + 1), np.empty(nper + 1), np.zeros(3), np.zeros(3)
     record(float(state[0]), float(state[1]), nper, A, B, E, par, ipar, ka, kp, ea, ep, lz, True, hz, hv, hc, px, pv,
            stats, dur, False, np.zeros(4))
+    if not (np.all(np.isfinite(hz)) and np.max(np.abs(hz)) < DIVERGENCE_BOUND):
+        return math.nan  # the period from the sweep's final state grew without bound: no steady force to take
     cache = {} if kappa_grid is None else kappa_grid
     if n not in cache:
         theta = 2.0 * math.pi * np.arange(n) / n  # Ωτ on the grid
@@ -96,8 +100,12 @@ def run_map_job(job: MapJob) -> dict:
                 continue
             contact = _CONTACT.get(classify_fractions(res.contact_fraction[i]), 0)
             out["regime"][d, j] = REGIMES.index("chaotic") if st == "not_periodic" else contact
-            out["k_v"][d, j] = _steady_force_peak(model, float(res.speed[i]), res.final_state[i],
-                                                  int(res.period[i]), job.options, kappa_grid)
+            k_v = _steady_force_peak(model, float(res.speed[i]), res.final_state[i], int(res.period[i]),
+                                     job.options, kappa_grid)
+            if math.isnan(k_v):  # the sweep's record was bounded, the one after it is not: a growing response
+                out["status"][d, j], out["regime"][d, j] = "unbounded", REGIMES.index("unbounded")
+                out["max"][d, j] = out["min"][d, j] = np.nan
+            out["k_v"][d, j] = k_v
     scale = model.scale
     out["backlash_m"] = scale.backlash_m
     out["pinion_rpm"] = np.array([scale.pinion_rpm(float(s)) for s in speeds])
