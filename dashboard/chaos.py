@@ -5,11 +5,14 @@ Cost (benchmarks/bench_chaos.py): the analysis iterates the mesh-period map `CHA
 Python, ~30–80× a 120-speed sweep; so it runs on the final pass only (never the coarse one), on the with-error
 runs only, and stops when the sweep is superseded.
 
-A long forcing period (the whole error spectrum, N_e = 1204 mesh periods for cnh-28-43) is iterated in whole
-forcing periods, at least 10 of them (solver.analysis.sweep_analysis): 379 s for a 120-speed bundle. There a speed
-whose record closed over the forcing period ("periodic") is regular without iterating: the solver accepted the
-orbit with its period map contracting (solver/hunting.py), so both multipliers lie inside the unit circle and
-λ₁ < 0. Only the other speeds are iterated; the point solve's λ₁ likewise.
+Two kinds of model cost far more to iterate (`_costly`): a long forcing period (the whole error spectrum, N_e =
+1204 mesh periods for cnh-28-43) is iterated in whole forcing periods, at least 10 of them
+(solver.analysis.sweep_analysis): 379 s for a 120-speed bundle; the tanh smoothing (Eq. 6) takes adaptive steps,
+~1 ms a mesh period (solver/smooth.py): a 120-speed bundle did not finish in 10 minutes. There a speed whose
+response the solver found periodic is regular without iterating: a period is accepted only for an attracting
+orbit (the forward transient settled on it, or Newton's orbit had both multipliers inside the unit circle:
+solver/hunting.py, solver/runner.newton_orbit), so λ₁ < 0. Only the other speeds are iterated; the point solve's
+λ₁ likewise. The exact dead zone with the mesh harmonics (the default) iterates every speed: it is cheap there.
 """
 from __future__ import annotations
 
@@ -53,8 +56,8 @@ def classify(model, res: SweepResult, *, should_stop=None, progress=None,
     from solver.analysis.sweep_analysis import analyze_sweep
 
     data = np.array([str(s) in ("periodic", "not_periodic") for s in res.status])
-    # flagged speeds: no analysis; with a long forcing period a periodic speed is regular (module docstring)
-    iterate = data & ~(_long(model) & np.array([str(s) == "periodic" for s in res.status], dtype=bool))
+    # flagged speeds: no analysis; where iterating is costly a periodic speed is regular (module docstring)
+    iterate = data & ~(_costly(model) & np.array([str(s) == "periodic" for s in res.status], dtype=bool))
     fs = np.where(iterate[:, None], np.asarray(res.final_state, float), np.nan)
     an = analyze_sweep(model, dataclasses.replace(res, final_state=fs), iterations=iterations,
                        should_stop=should_stop, progress=progress)
@@ -68,11 +71,16 @@ def _long(model) -> bool:
     return model.error_period_mesh_cycles >= LONG_PERIOD
 
 
+def _costly(model) -> bool:
+    """Whether a periodic speed is taken as regular without iterating (module docstring)."""
+    return _long(model) or model.smoothing is not None
+
+
 def point_chaos(model, resp, *, iterations: int = BADGE_ITERATIONS) -> tuple[float, float, float]:
     """(λ₁ per mesh period, its standard error, K) of the point solve's attractor (NaN if it diverged, or if it
-    is periodic with a long forcing period: regular without iterating, see the module docstring)."""
+    is periodic where iterating is costly: regular without iterating, see the module docstring)."""
     ne = model.error_period_mesh_cycles
-    if _long(model) and resp.period:
+    if _costly(model) and resp.period:
         return math.nan, math.nan, math.nan
     step = mesh_map(model, float(resp.speed), cycle=ne > 1)
     try:
@@ -91,8 +99,10 @@ def chaos_badge(result) -> str:
     lam, err, k = (getattr(result, n, math.nan) for n in ("lyapunov", "lyapunov_error", "zero_one"))
     if lam is None or not math.isfinite(lam):
         model, resp = getattr(result, "model", None), getattr(result, "response", None)
-        if model is not None and resp is not None and _long(model) and getattr(resp, "period", None):
-            return f"regular: periodic over the hunting cycle ({resp.period} T)"
+        if model is not None and resp is not None and _costly(model) and getattr(resp, "period", None):
+            if _long(model):
+                return f"regular: periodic over the hunting cycle ({resp.period} T)"
+            return f"regular: periodic ({resp.period} T), an attracting orbit (not iterated)"
         return "λ₁: not computed"
     chaotic = lam > max(CHAOS_THRESHOLD, 3.0 * (err if math.isfinite(err) else 0.0))
     ktxt = f", K = {k:.2f}" if k is not None and math.isfinite(k) else ""

@@ -65,3 +65,29 @@ def test_notable_speeds_of_the_default_case_go_beyond_the_largest_amplitude():
     whats = " | ".join(w for w, _ in F.notable_speeds(runs))
     assert "jump-up (forward)" in whats and "jump-down (backward)" in whats
     assert "contact loss begins" in whats
+
+
+def test_periodic_speeds_of_the_smoothed_equation_are_not_iterated():
+    """The tanh smoothing's adaptive steps make iterating costly: a periodic speed is regular without it (λ₁ not
+    computed, the badge says why), as with a long forcing period; the exact dead zone iterates every speed."""
+    from dashboard.chaos import classify, point_chaos
+    from solver.simulate import simulate
+    from solver.sweep import sweep
+
+    case = load_case("cnh-28-43")
+    smooth = case.replace(smoothing_alpha_per_m=1e8).to_model()
+    speeds = np.linspace(1.3, 1.5, 3)
+    res = sweep(smooth, speeds, "forward")
+    assert list(res.status) == ["periodic"] * 3
+    cl = classify(smooth, res)
+    assert np.isnan(cl.lyapunov).all() and not cl.chaotic.any()
+    resp = simulate(smooth, 1.4)
+    assert resp.period and all(np.isnan(point_chaos(smooth, resp)))
+
+    class Point:  # the fields chaos_badge reads off a PointResult
+        model, response, lyapunov, lyapunov_error, zero_one = smooth, resp, float("nan"), float("nan"), float("nan")
+
+    assert chaos_badge(Point()) == f"regular: periodic ({resp.period} T), an attracting orbit (not iterated)"
+    exact = case.to_model()
+    ce = classify(exact, sweep(exact, speeds, "forward"))
+    assert np.isfinite(ce.lyapunov).all() and (ce.lyapunov < 0).all()
