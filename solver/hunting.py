@@ -31,7 +31,7 @@ from .coefficients import regime_of
 from .jit import HOT, JIT
 from .rk4 import _weights, rk4_affine
 from .steady import DIVERGENCE_BOUND, record
-from .switching import coarse_offset, step_exact
+from .switching import step_exact
 
 # Forcing periods of at least this many mesh periods get the tables and the transient of this module (with many
 # harmonics: integrator.shared_tables). Shorter ones keep the per-period Poincaré test of runner.transient, whose
@@ -42,8 +42,9 @@ LEAD_MARGIN = 1e-3  # the lead-in damps an O(1) start to this fraction of tol (l
 
 
 @njit(**JIT)
-def prepare_long(par, ipar, kd, kb, g2, g0, g1, s2, s1):
-    """Tables of a long forcing period from speed-independent ones (ē'' = s2·g2, ē = g0, ē' = s1·g1; see
+def prepare_long(par, ipar, kd, kb, G, g0, g1, s2, s1):
+    """Tables of a long forcing period from speed-independent ones (ē'' = s2·G, step-major: step_major; ē = g0,
+    ē' = s1·g1; see
     integrator.base_for; s2 = Ω², as switching.coarse_offset assumes): A (3, N(m+1), 4) as prepare_from; B
     (3, N·N_e, 2) the coarse offsets of drive contact only (B[2]); E (N·N_e, 2) = (ē, ē') on the coarse grid;
     W (3, N·m, 6) the sub-step offset weights (rk4._weights); F (3, N(2m+2), 2) the factors b_κ and C of every
@@ -107,44 +108,54 @@ def prepare_long(par, ipar, kd, kb, g2, g0, g1, s2, s1):
                 F[r, n + kk * (2 * m + 1) + j, 0] = C[r, kk, j, 0]
                 F[r, n + kk * (2 * m + 1) + j, 1] = C[r, kk, j, 1]
     B = np.empty((3, nf, 2))  # rows of regimes 0 and 1 (backside, free flight) are not filled: see F
-    _drive_offsets(B, F, g2, n, m, ne, s2)
+    _drive_offsets(B, F, G, n, m, ne, s2)
     return A, B, E, W, F
 
 
-@njit(**HOT)
-def _drive_offsets(B, F, g2, n, m, ne, s2):
-    """B[2] ← the drive-contact coarse offsets from their factors F, four steps at a time: their sums run side by
-    side in registers, each over its 2m + 1 samples in the order switching.coarse_offset uses (the same bits).
-    One step's sum is a chain of dependent multiply-adds; one step after the other, the table took ~12 ns a step
-    of waiting on that chain."""
+@njit(**JIT)
+def step_major(g2, nf, m):
+    """The ē'' samples g2 of a long forcing period (2m per coarse step, in time order) regrouped by their place in
+    the step: G[j·nf + k] = g2[2km + j], j = 0…2m (a step's last sample is the next one's first, stored twice).
+    The drive offsets (_drive_offsets) then read the j-th samples of a mesh period's N steps as one contiguous
+    row, a loop that vectorises; per realisation, not per speed."""
+    w = 2 * m + 1
+    G = np.empty(w * nf)
+    for j in range(w):
+        for k in range(nf):
+            G[j * nf + k] = g2[2 * k * m + j]
+    return G
+
+
+@njit(**JIT)
+def _drive_offsets(B, F, G, n, m, ne, s2):
+    """B[2] ← the drive-contact coarse offsets from their factors F and the step-major samples G, a mesh period at
+    a time: for each sample j, the N steps' products are added side by side (a loop that vectorises), each step's
+    sum in the order switching.coarse_offset uses (the same bits). One step after the other, the table took
+    ~12 ns a step of waiting on each sum's chain of dependent multiply-adds."""
     w = 2 * m + 1
     nf = n * ne
-    k = 0
-    while k + 4 <= nf:
-        z0, v0, z1, v1, z2, v2, z3, v3 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-        q0, q1, q2, q3 = (n + (k % n) * w, n + ((k + 1) % n) * w, n + ((k + 2) % n) * w,
-                          n + ((k + 3) % n) * w)
-        j0 = 2 * k * m
+    cz = np.empty((w, n))
+    cv = np.empty((w, n))
+    for kk in range(n):
         for j in range(w):
-            g = g2[j0 + j]
-            z0 += F[2, q0 + j, 0] * g
-            v0 += F[2, q0 + j, 1] * g
-            g = g2[j0 + 2 * m + j]
-            z1 += F[2, q1 + j, 0] * g
-            v1 += F[2, q1 + j, 1] * g
-            g = g2[j0 + 4 * m + j]
-            z2 += F[2, q2 + j, 0] * g
-            v2 += F[2, q2 + j, 1] * g
-            g = g2[j0 + 6 * m + j]
-            z3 += F[2, q3 + j, 0] * g
-            v3 += F[2, q3 + j, 1] * g
-        for i, sz, sv in ((0, z0, v0), (1, z1, v1), (2, z2, v2), (3, z3, v3)):
-            kk = (k + i) % n
-            B[2, k + i, 0] = F[2, kk, 0] - s2 * sz
-            B[2, k + i, 1] = F[2, kk, 1] - s2 * sv
-        k += 4
-    for kr in range(k, nf):
-        B[2, kr, 0], B[2, kr, 1] = coarse_offset(2, kr, F, g2, n, m, s2)
+            cz[j, kk] = F[2, n + kk * w + j, 0]
+            cv[j, kk] = F[2, n + kk * w + j, 1]
+    az = np.empty(n)
+    av = np.empty(n)
+    for p in range(ne):
+        base = p * n
+        az[:] = 0.0
+        av[:] = 0.0
+        for j in range(w):
+            gj = G[j * nf + base:j * nf + base + n]
+            czj = cz[j]
+            cvj = cv[j]
+            for kk in range(n):
+                az[kk] += czj[kk] * gj[kk]
+                av[kk] += cvj[kk] * gj[kk]
+        for kk in range(n):
+            B[2, base + kk, 0] = F[2, kk, 0] - s2 * az[kk]
+            B[2, base + kk, 1] = F[2, kk, 1] - s2 * av[kk]
 
 
 @njit(**JIT)

@@ -25,7 +25,7 @@ import numpy as np
 
 from .coefficients import coefs_at, error_at, regime_of, second_derivative_samples  # noqa: F401  (re-exported: the kernels' public names)
 from .jit import HOT, JIT  # noqa: F401
-from .hunting import LONG_PERIOD, prepare_long
+from .hunting import LONG_PERIOD, prepare_long, step_major
 from .rk4 import affine_onfly, base_tables, prepare, prepare_from, rk4_affine  # noqa: F401
 from .smooth import step_smooth  # noqa: F401
 from .switching import step_exact  # noqa: F401
@@ -54,15 +54,17 @@ def shared_tables(packed) -> bool:
     return max(packed[2].size, packed[4].size) > FFT_HARMONICS
 
 
-def base_for(model, n: int, packed) -> tuple:
+def base_for(model, n: int, packed, step_samples: bool = False) -> tuple:
     """Speed-independent tables (κ_d, κ_b, g2, g0, g1, et) with ē'' = Ω²·g2, ē = g0, ē' = Ω·g1, for n coarse steps a
     mesh period, by inverse FFT (O(P log P) instead of O(P·harmonics): an error over the hunting cycle has
     thousands of harmonics); cached per model. On a grid that is a fixed fraction of the period the phase of
     every harmonic is independent of Ω. et: the error's node table for off-grid values (coefficients.error_interp),
-    d^k ē/du^k for k = 0…4 on the coarse grid of a long forcing period (u in coarse steps), else one row (none)."""
+    d^k ē/du^k for k = 0…4 on the coarse grid of a long forcing period (u in coarse steps), else one row (none).
+    g2 is in time order (2m·N·N_e + 1 samples); with step_samples (the tables of a long forcing period,
+    hunting.prepare_long) it is step-major instead (hunting.step_major: (2m + 1)·N·N_e samples)."""
     par, ipar, ka, kp, ea, ep = packed
     m, ne = int(ipar[2]), int(ipar[1])
-    key = (model, n, m)
+    key = (model, n, m, step_samples)
     hit = _BASE.get(key)
     if hit is not None:
         return hit
@@ -78,6 +80,8 @@ def base_for(model, n: int, packed) -> tuple:
         et = error_nodes(ea, ep, nf)
         per_rad = n / (2.0 * np.pi)
         g2 = second_derivative_samples(et, 2 * m) * per_rad ** 2
+        if step_samples:
+            g2 = step_major(g2, nf, m)
         g0, g1 = et[:-1, 0].copy(), et[:-1, 1] * per_rad
     else:
         w = np.arange(1, ea.size + 1) / ne
@@ -124,9 +128,9 @@ def tables(model, speed: float, options=None):
         packed = pack(model, speed, n, options)
         om = float(speed)
         if long_forcing(packed, options):
-            kd, kb, g2, g0, g1, et = base_for(model, n, packed)
-            A, B, E, W, F = prepare_long(packed[0], packed[1], kd, kb, g2, g0, g1, om * om, om)
-            hit = packed + (A, B, E, (W, g2, kd, kb, et, F))
+            kd, kb, G, g0, g1, et = base_for(model, n, packed, step_samples=True)
+            A, B, E, W, F = prepare_long(packed[0], packed[1], kd, kb, G, g0, g1, om * om, om)
+            hit = packed + (A, B, E, (W, G, kd, kb, et, F))
         elif shared_tables(packed):
             hit = packed + prepare_from(packed[0], packed[1], *base_for(model, n, packed)[:5], om * om, om) + (no_lazy(),)
         else:

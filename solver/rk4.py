@@ -201,24 +201,25 @@ def sub_offset(rr, kf, i, B, lz, par, ipar):
     """Offset (b_z, b_v) of RK4 sub-step i of coarse step kf in regime rr − 1.
 
     From B's sub-step rows when it has them (prepare_from); tables of a long forcing period keep coarse rows only
-    (prepare_long) and the offset is W·(f0, f½, f1) from lz = (W, g2, κ_d, κ_b, et, F): the same products in the same
-    order as prepare_from, so both give the same bits."""
+    (prepare_long) and the offset is W·(f0, f½, f1) from lz = (W, G, κ_d, κ_b, et, F), G the ē'' samples by their
+    place in the step (hunting.step_major): the same products in the same order as prepare_from, so both give the
+    same bits."""
     n, ne, m = ipar[0], ipar[1], ipar[2]
     nf = n * ne
     if B.shape[1] > nf:
         q = nf + kf * m + i
         return B[rr, q, 0], B[rr, q, 1]
-    W, g2, kd, kb = lz[0], lz[1], lz[2], lz[3]
+    W, G, kd, kb = lz[0], lz[1], lz[2], lz[3]
     w = W[rr, (kf % n) * m + i]
-    j = 2 * (kf * m + i)
-    jk = j % (2 * n * m)
+    jk = (2 * (kf * m + i)) % (2 * n * m)
+    g0, gh, g1 = G[2 * i * nf + kf], G[(2 * i + 1) * nf + kf], G[(2 * i + 2) * nf + kf]
     s2, load = par[2] * par[2], par[1]
     if rr == 2:
-        f0, fh, f1 = (load - s2 * g2[j] + 0.5 * kd[jk], load - s2 * g2[j + 1] + 0.5 * kd[jk + 1],
-                      load - s2 * g2[j + 2] + 0.5 * kd[jk + 2])
+        f0, fh, f1 = (load - s2 * g0 + 0.5 * kd[jk], load - s2 * gh + 0.5 * kd[jk + 1],
+                      load - s2 * g1 + 0.5 * kd[jk + 2])
     elif rr == 0:
-        f0, fh, f1 = (load - s2 * g2[j] - 0.5 * kb[jk], load - s2 * g2[j + 1] - 0.5 * kb[jk + 1],
-                      load - s2 * g2[j + 2] - 0.5 * kb[jk + 2])
+        f0, fh, f1 = (load - s2 * g0 - 0.5 * kb[jk], load - s2 * gh - 0.5 * kb[jk + 1],
+                      load - s2 * g1 - 0.5 * kb[jk + 2])
     else:
-        f0, fh, f1 = load - s2 * g2[j], load - s2 * g2[j + 1], load - s2 * g2[j + 2]
+        f0, fh, f1 = load - s2 * g0, load - s2 * gh, load - s2 * g1
     return w[0] * f0 + w[2] * fh + w[4] * f1, w[1] * f0 + w[3] * fh + w[5] * f1

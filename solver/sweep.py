@@ -96,7 +96,7 @@ def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOp
             sl = slice(a, b)
             packed = pack(model, float(sp[a]), int(nsteps[a]), options)
             shared = shared_tables(packed)
-            base = base_for(model, int(nsteps[a]), packed) if shared else empty
+            base = base_for(model, int(nsteps[a]), packed, step_samples=long) if shared else empty
             z, v = sweep_kernel(sp[sl], int(nsteps[a]), caps[sl], z, v, par, ne, options.substeps, ka, kp, ea, ep,
                                 shared, long, base, options.tol, PERIOD_TOL, options.max_period, options.newton,
                                 options.newton_start, options.nonperiodic_samples, o["max"][sl], o["min"][sl],

@@ -60,7 +60,7 @@ def test_error_interpolation_matches_the_harmonic_sums():
 def test_coarse_tables_equal_the_full_ones():
     """prepare_long's coarse maps and offsets are prepare_from's: drive contact's tabulated, the other regimes'
     from their factors on demand; its on-demand sub-step offsets are the same bits."""
-    from solver.hunting import prepare_long
+    from solver.hunting import prepare_long, step_major
     from solver.integrator import base_for
     from solver.rk4 import prepare_from, sub_offset
     from solver.switching import coarse_offset
@@ -71,19 +71,21 @@ def test_coarse_tables_equal_the_full_ones():
     par, ipar = packed[0], packed[1]
     kd, kb, g2, g0, g1, et = base_for(model, n, packed)
     A0, B0, E0 = prepare_from(par, ipar, kd, kb, g2, g0, g1, speed ** 2, speed)
-    A1, B1, E1, W, F = prepare_long(par, ipar, kd, kb, g2, g0, g1, speed ** 2, speed)
     nf = n * model.error_period_mesh_cycles
+    m = int(ipar[2])
+    G = base_for(model, n, packed, step_samples=True)[2]
+    assert np.array_equal(G, step_major(g2, nf, m)) and G.size == (2 * m + 1) * nf
+    A1, B1, E1, W, F = prepare_long(par, ipar, kd, kb, G, g0, g1, speed ** 2, speed)
     assert np.array_equal(A0[:, n:], A1[:, n:]) and np.array_equal(E0, E1)
     assert np.allclose(A0[:, :n], A1[:, :n], rtol=0, atol=1e-13)
     assert B1.shape == (3, nf, 2)
     scale = np.abs(B0[:, :nf]).max()
     assert np.max(np.abs(B0[2, :nf] - B1[2])) < 1e-13 * scale
-    m = int(ipar[2])
     for r in range(3):
-        on_demand = np.array([coarse_offset(r, kf, F, g2, n, m, speed ** 2) for kf in range(nf)])
+        on_demand = np.array([coarse_offset(r, kf, F, G, n, m, nf, speed ** 2) for kf in range(nf)])
         assert np.max(np.abs(B0[r, :nf] - on_demand)) < 1e-13 * scale
     assert np.array_equal(on_demand, B1[2])  # the same products in the same order
-    lz = (W, g2, kd, kb, et, F)
+    lz = (W, G, kd, kb, et, F)
     for rr in range(3):
         for kf in (0, 1, n + 3, nf - 1):
             for i in range(int(ipar[2])):
