@@ -36,6 +36,7 @@ drop_stale_cache(prepare)  # before any cached kernel is loaded (see solver.jit)
 # ---------------------------------------------------------------------------------------------- public (Python)
 _TABLES: dict = {}
 _BASE: dict = {}
+BASE_CACHE_BYTES = 128_000_000  # base_for's cache (oldest out first)
 FFT_HARMONICS = 32  # above this many harmonics the base tables come from an inverse FFT instead of recurrences
 
 
@@ -90,7 +91,10 @@ def base_for(model, n: int, packed, step_samples: bool = False) -> tuple:
         g1 = _series(ep, -ea, w, nf)[:-1]
         et = np.zeros((1, 5))
     hit = (kd, kb, g2, g0, g1, et)
-    if len(_BASE) >= 32:
+    # at most 32 models and BASE_CACHE_BYTES: a full hunting-cycle spectrum's tables are ~15 MB (cnh-28-43), and a
+    # Monte Carlo makes a new model per realisation
+    while _BASE and (len(_BASE) >= 32 or sum(a.nbytes for t in _BASE.values() for a in t) + sum(
+            a.nbytes for a in hit) > BASE_CACHE_BYTES):
         _BASE.pop(next(iter(_BASE)))
     _BASE[key] = hit
     return hit

@@ -114,3 +114,22 @@ def test_fft_base_tables_match_recurrences():
     for a, b in zip((kd, kb, 1.1 ** 2 * g2, g0, 1.1 * g1), rec):
         assert a.shape == b.shape
         assert np.max(np.abs(a - b)) < 1e-12 * max(1.0, np.abs(b).max())
+
+
+def test_base_table_cache_is_bounded_in_bytes(monkeypatch):
+    """base_for keeps the newest models' tables within BASE_CACHE_BYTES (a Monte Carlo makes a model a
+    realisation; a full hunting-cycle spectrum's tables are ~15 MB)."""
+    from solver import integrator
+    from solver.options import pack
+
+    monkeypatch.setattr(integrator, "_BASE", {})
+    monkeypatch.setattr(integrator, "BASE_CACHE_BYTES", 700_000)  # ~210 kB a model here
+    rng = np.random.default_rng(5)
+    for k in range(6):
+        err = tuple((float(a), float(g)) for a, g in zip(0.01 * rng.random(40), 6 * rng.random(40)))
+        model = Model(damping_ratio=0.02, load=0.2, stiffness=((0.1, 0.3),), error=err, error_period_mesh_cycles=5)
+        packed = pack(model, 1.0, 400, SolverOptions())
+        newest = integrator.base_for(model, 400, packed)
+        held = sum(a.nbytes for t in integrator._BASE.values() for a in t)
+        assert held <= 700_000 and integrator._BASE[(model, 400, int(packed[1][2]), False)] is newest
+    assert 1 < len(integrator._BASE) < 6
