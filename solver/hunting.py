@@ -31,6 +31,7 @@ from .coefficients import regime_of
 from .jit import HOT, JIT
 from .rk4 import _weights, rk4_affine
 from .steady import DIVERGENCE_BOUND, record
+from .smooth import step_smooth
 from .switching import step_exact
 
 # Forcing periods of at least this many mesh periods get the tables and the transient of this module (with many
@@ -190,15 +191,21 @@ def lead_periods(A, par, ipar, tol, rate):
     when it is slower. Assumption: these two bound the decay; where they do not, the first record does not close
     and the forcing periods go on as without a lead-in."""
     n, ne = ipar[0], ipar[1]
-    if par[0] <= 0.0 or par[4] > 0.0:  # undamped, or the smoothed equation (no regime tables): no lead-in
+    if par[0] <= 0.0:  # undamped: no lead-in
         return 0
-    p0, p1, p2, p3 = 1.0, 0.0, 0.0, 1.0
-    for kk in range(n):
-        a0, a1, a2, a3 = A[2, kk, 0], A[2, kk, 1], A[2, kk, 2], A[2, kk, 3]
-        p0, p1, p2, p3 = a0 * p0 + a1 * p2, a0 * p1 + a1 * p3, a2 * p0 + a3 * p2, a2 * p1 + a3 * p3
-    tr, det = p0 + p3, p0 * p3 - p1 * p2
-    disc = tr * tr - 4.0 * det
-    rho = 0.5 * (abs(tr) + math.sqrt(disc)) if disc >= 0.0 else math.sqrt(abs(det))
+    if par[4] > 0.0:
+        # the smoothed equation has no regime tables: the damping's own decay e^(−πc/Ω) a mesh period, the drive
+        # regime's away from a parametric resonance (assumption; where it is slower the first record does not
+        # close and the next one does, as without a lead-in)
+        rho = math.exp(-math.pi * par[0] / par[2])
+    else:
+        p0, p1, p2, p3 = 1.0, 0.0, 0.0, 1.0
+        for kk in range(n):
+            a0, a1, a2, a3 = A[2, kk, 0], A[2, kk, 1], A[2, kk, 2], A[2, kk, 3]
+            p0, p1, p2, p3 = a0 * p0 + a1 * p2, a0 * p1 + a1 * p3, a2 * p0 + a3 * p2, a2 * p1 + a3 * p3
+        tr, det = p0 + p3, p0 * p3 - p1 * p2
+        disc = tr * tr - 4.0 * det
+        rho = 0.5 * (abs(tr) + math.sqrt(disc)) if disc >= 0.0 else math.sqrt(abs(det))
     rho = max(rho, rate)
     if not 0.0 < rho < 1.0:
         return 0
@@ -213,8 +220,12 @@ def _lead_in(z, v, periods, A, B, J, dur, par, ipar, ka, kp, ea, ep, lz):
     nf = n * ipar[1]
     kf = nf - periods * n
     r = regime_of(z)
+    smooth = par[4] > 0.0
     for _ in range(periods * n):
-        z, v, r, nc = step_exact(z, v, r, kf, A, B, False, J, dur, par, ipar, ka, kp, ea, ep, lz)
+        if smooth:
+            z, v = step_smooth(z, v, kf, False, J, dur, par, ipar, ka, kp, ea, ep, lz)
+        else:
+            z, v, r, nc = step_exact(z, v, r, kf, A, B, False, J, dur, par, ipar, ka, kp, ea, ep, lz)
         kf += 1
     dur[:] = 0.0
     return z, v

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from .integrator import tables
+from .integrator import long_forcing, tables
 from .model import Model
 from .options import DEFAULT_OPTIONS, SolverOptions, transient_cap
 from .periodicity import minimal_period
@@ -104,7 +104,9 @@ def simulate(model: Model, speed: float, *, initial_state=None, options: SolverO
     n, ne = int(ipar[0]), int(ipar[1])
     cap = transient_cap(model, speed, options)
     stats, dur = np.zeros(3), np.zeros(3)
-    if lz[0].shape[1] > 1:  # a long forcing period (solver.hunting): transient and record in one kernel
+    if long_forcing((par, ipar, ka, kp, ea, ep), options):
+        # a long forcing period (solver.hunting): transient and record in one kernel, as in a sweep (the smoothed
+        # equation too: before, its records went through runner.transient's sample-by-sample period test)
         # the record is one forcing period, or options.record_periods rounded up to whole forcing periods
         nrec = int(math.ceil((options.record_periods or ne) / ne) * ne)
         px = np.empty(0)

@@ -68,3 +68,19 @@ def test_a_smoothed_sweep_reports_progress_and_can_be_cancelled():
     with pytest.raises(Cancelled, match="after 4 of 12"):
         sweep(PAPER, speeds, progress=lambda done, total: calls.append((done, total)), should_stop=stop)
     assert calls == [(4, 12)]
+
+
+def test_a_smoothed_point_over_the_hunting_cycle_takes_the_hunting_path():
+    """The whole error spectrum of generated errors (N_e = 1204 mesh periods) with the paper's smoothing: the
+    point solve closes its record over the hunting cycle after a lead-in (less than one forcing period before the
+    record, instead of runner.transient's three), periodic as the exact dead zone is, and within 1e-6 of it."""
+    from solver.case_io import load_case
+
+    case = load_case("cnh-28-43").replace(error_source="generated", seed=0)
+    exact_model = case.to_model(full_spectrum=True)
+    ne = exact_model.error_period_mesh_cycles
+    exact = simulate(exact_model, 1.5)
+    smooth = simulate(case.replace(smoothing_alpha_per_m=1e8).to_model(full_spectrum=True), 1.5)
+    assert exact.status == smooth.status == "periodic" and smooth.period == exact.period == ne
+    assert smooth.transient_periods < ne
+    assert abs(smooth.max - exact.max) < 1e-6 * abs(exact.max)
