@@ -105,6 +105,25 @@ def coefs_at(t, om, ka, kp, psi, ea, ep, ne, et):
     th = om * t
     kd = _series(1.0, math.cos(th), math.sin(th), ka, kp)
     kb = kd if psi == 0.0 else _series(1.0, math.cos(th - psi), math.sin(th - psi), ka, kp)
+    return kd, kb, _e2_at(t, om, ea, ep, ne, et)
+
+
+@njit(**HOT)
+def regime_coefs(r, t, om, ka, kp, psi, ea, ep, ne, et):
+    """(κ of regime r, ē'') at local time t: coefs_at's values (the same bits), with only the flank regime r
+    touches (none in free flight, κ = 0): a crossing's Newton iterations and partial steps need no more."""
+    k = 0.0
+    th = om * t
+    if r == 1 or (r == -1 and psi == 0.0):
+        k = _series(1.0, math.cos(th), math.sin(th), ka, kp)
+    elif r == -1:
+        k = _series(1.0, math.cos(th - psi), math.sin(th - psi), ka, kp)
+    return k, _e2_at(t, om, ea, ep, ne, et)
+
+
+@njit(inline="always", **HOT)
+def _e2_at(t, om, ea, ep, ne, et):
+    """ē''(t) (from the table et when it has one)."""
     e2 = 0.0
     if et.shape[0] > 1:
         e2 = error_interp(t, om, ne, et)[2]
@@ -116,7 +135,7 @@ def coefs_at(t, om, ka, kp, psi, ea, ep, ne, et):
             w = (j + 1) * w0
             e2 -= w * w * (ea[j] * ci + ep[j] * si)
             ci, si = ci * ce - si * se, si * ce + ci * se
-    return kd, kb, e2
+    return e2
 
 
 @njit(**HOT)
@@ -146,6 +165,12 @@ def _force(r, kd, kb, e2, load):
     if r == -1:
         return kb, load - e2 - 0.5 * kb
     return 0.0, load - e2
+
+
+@njit(**HOT)
+def regime_force(r, co, load):
+    """_force from regime_coefs' co = (κ of regime r, ē'')."""
+    return _force(r, co[0], co[0], co[1], load)
 
 
 @njit(**JIT)

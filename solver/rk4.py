@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .coefficients import _force, _harmonic_table, coefs_at
+from .coefficients import _harmonic_table, regime_coefs, regime_force
 from .jit import HOT, JIT
 
 
@@ -47,15 +47,12 @@ def affine_onfly(t, length, r, m, par, ka, kp, ea, ep, ne, et):
     harmonic sums, the error from its node table et when it has one)."""
     c, load, om, psi = par[0], par[1], par[2], par[5]
     hs = length / m
-    kd, kb, e2 = coefs_at(t, om, ka, kp, psi, ea, ep, ne, et)
-    k0, f0 = _force(r, kd, kb, e2, load)
+    k0, f0 = regime_force(r, regime_coefs(r, t, om, ka, kp, psi, ea, ep, ne, et), load)
     out = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
     for i in range(m):
         ta = t + i * hs
-        kd, kb, e2 = coefs_at(ta + 0.5 * hs, om, ka, kp, psi, ea, ep, ne, et)
-        kh, fh = _force(r, kd, kb, e2, load)
-        kd, kb, e2 = coefs_at(ta + hs, om, ka, kp, psi, ea, ep, ne, et)
-        k1, f1 = _force(r, kd, kb, e2, load)
+        kh, fh = regime_force(r, regime_coefs(r, ta + 0.5 * hs, om, ka, kp, psi, ea, ep, ne, et), load)
+        k1, f1 = regime_force(r, regime_coefs(r, ta + hs, om, ka, kp, psi, ea, ep, ne, et), load)
         out = _compose(out, rk4_affine(k0, kh, k1, f0, fh, f1, hs, c))
         k0, f0 = k1, f1
     return out
@@ -63,14 +60,13 @@ def affine_onfly(t, length, r, m, par, ka, kp, ea, ep, ne, et):
 
 @njit(**HOT)
 def affine_from(t, length, r, co, par, ka, kp, ea, ep, ne, et):
-    """affine_onfly(t, length, r, 1, …) given co = coefs_at(t): the same bits, one harmonic sum fewer. Returns the
-    map and the coefficients at t + length (where the next partial step of a crossing starts)."""
+    """affine_onfly(t, length, r, 1, …) given co = regime_coefs(r, t, …): the same bits, one harmonic sum fewer.
+    Returns the map and regime r's coefficients at t + length (where the next partial step of a crossing starts)."""
     c, load, om, psi = par[0], par[1], par[2], par[5]
-    k0, f0 = _force(r, co[0], co[1], co[2], load)
-    kd, kb, e2 = coefs_at(t + 0.5 * length, om, ka, kp, psi, ea, ep, ne, et)
-    kh, fh = _force(r, kd, kb, e2, load)
-    end = coefs_at(t + length, om, ka, kp, psi, ea, ep, ne, et)
-    k1, f1 = _force(r, end[0], end[1], end[2], load)
+    k0, f0 = regime_force(r, co, load)
+    kh, fh = regime_force(r, regime_coefs(r, t + 0.5 * length, om, ka, kp, psi, ea, ep, ne, et), load)
+    end = regime_coefs(r, t + length, om, ka, kp, psi, ea, ep, ne, et)
+    k1, f1 = regime_force(r, end, load)
     return _compose((1.0, 0.0, 0.0, 1.0, 0.0, 0.0), rk4_affine(k0, kh, k1, f0, fh, f1, length, c)), end
 
 

@@ -6,7 +6,7 @@ import math
 
 from numba import njit
 
-from .coefficients import coefs_at, error_at, regime_of
+from .coefficients import error_at, regime_coefs, regime_of
 from .jit import HOT
 from .rk4 import affine_onfly, sub_offset
 from .smooth import step_smooth
@@ -61,8 +61,7 @@ def _extremum(z, v, r, kf, x0, xd0, x1, xd1, A, B, par, ipar, ka, kp, ea, ep, lz
         e0, e1 = error_at(t + u * hs, om, ea, ep, ne, lz[4])
         val = zt + e0
         g = vt + e1
-        kd, kb, e2 = coefs_at(t + u * hs, om, ka, kp, psi, ea, ep, ne, lz[4])
-        kr = kd if r == 1 else (kb if r == -1 else 0.0)
+        kr, e2 = regime_coefs(r, t + u * hs, om, ka, kp, psi, ea, ep, ne, lz[4])
         gz = zt - 0.5 if r == 1 else (zt + 0.5 if r == -1 else 0.0)
         acc = load - c * vt - kr * gz  # x̄'' = z'' + ē''
         if acc == 0.0:

@@ -6,7 +6,7 @@ import math
 from numba import njit
 
 from .jit import HOT
-from .coefficients import coefs_at
+from .coefficients import regime_coefs
 from .rk4 import affine_from, sub_offset
 
 
@@ -162,7 +162,7 @@ def _substep(z, v, r, t, length, a, jac, J, dur, par, ipar, ka, kp, ea, ep, et):
     rr = r + 1
     ncross = 0
     # the coefficients at t, once a crossing needs them; then each partial step's end gives the next one's start
-    co = (0.0, 0.0, 0.0)
+    co = (0.0, 0.0)
     have_co = False
     while True:
         z1 = a[0] * z + a[1] * v + a[4]
@@ -194,7 +194,7 @@ def _substep(z, v, r, t, length, a, jac, J, dur, par, ipar, ka, kp, ea, ep, et):
         th = _hermite_root(z, length * v, z1, length * v1, zb, cross_hi)
         lo, hi = 0.0, cross_hi
         if not have_co:
-            co = coefs_at(t, om, ka, kp, psi, ea, ep, ne, et)
+            co = regime_coefs(r, t, om, ka, kp, psi, ea, ep, ne, et)
             have_co = True
         for _ in range(12):
             th_sub = th
@@ -228,6 +228,10 @@ def _substep(z, v, r, t, length, a, jac, J, dur, par, ipar, ka, kp, ea, ep, et):
         ncross += 1
         if length <= 1e-15 * h:
             return z, v, r, ncross
-        # t is now t + θ·length, where the last Newton map ended if it was taken at this θ (the same bits)
-        co = end if th_sub == th else coefs_at(t, om, ka, kp, psi, ea, ep, ne, et)
+        # t is now t + θ·length, where the last Newton map ended if it was taken at this θ (the same bits); its ē''
+        # serves free flight, a flank needs its own κ
+        if th_sub == th and r == 0:
+            co = (0.0, end[1])
+        else:
+            co = regime_coefs(r, t, om, ka, kp, psi, ea, ep, ne, et)
         a, end = affine_from(t, length, r, co, par, ka, kp, ea, ep, ne, et)
