@@ -4,8 +4,9 @@ spectrum?").
 
 In the same process: (1) the forward sweep with the mesh harmonics of the gear set (N_e = 1): the baseline, which
 must not regress; (2) the general path (SolverOptions(long_period="poincare"), the solver before the fast path) on
-`--reference-points` of the speeds, per speed; (3) the fast path on all speeds, and one simulation from rest of a
-fresh realisation (its tables included). Prints times, ratios, and the agreement with the general path.
+`--reference-points` of the speeds, per speed; (3) the fast path on all speeds, and simulations from rest of three
+fresh realisations (their tables included; the median), measured before (2). Prints times, ratios, and the
+agreement with the general path.
 
     .venv/bin/python benchmarks/bench_full_spectrum.py [--preset cnh-28-43] [--seed 0] [--points 200]
         [--reference-points 4]
@@ -58,14 +59,19 @@ def main() -> int:
     sweep(full_model, speeds[:1], "forward")
 
     mesh, t_mesh = _timed(lambda: sweep(mesh_model, speeds, "forward"))
+    wide, t_full = _timed(lambda: sweep(full_model, speeds, "forward"))
+    # simulations from rest of new realisations (their tables included), before the general path's runs leave
+    # their hundreds of MB of tables behind (measured after them: 94 ms against 40-50 ms): the median of three
+    fresh_runs = []
+    for k in range(1, 4):
+        fresh = base.replace(error=generate_errors(case.pair, case.tolerance, args.seed + k).model_error(
+            full_spectrum=True)[0], error_period_mesh_cycles=n_e)
+        fresh_runs.append(_timed(lambda fresh=fresh: simulate(fresh, 1.0)))
+    one, t_one = sorted(fresh_runs, key=lambda run: run[1])[1]
     pick = np.unique(np.linspace(0, args.points - 1, max(1, args.reference_points)).astype(int))
     general = SolverOptions(long_period="poincare")
     ref = [_timed(lambda s=s: simulate(full_model, float(s), options=general)) for s in speeds[pick]]
     t_ref = float(np.mean([t for _, t in ref]))
-    wide, t_full = _timed(lambda: sweep(full_model, speeds, "forward"))
-    fresh = base.replace(error=generate_errors(case.pair, case.tolerance, args.seed + 1).model_error(
-        full_spectrum=True)[0], error_period_mesh_cycles=n_e)
-    one, t_one = _timed(lambda: simulate(fresh, 1.0))
     fast_pts = [simulate(full_model, float(s)) for s in speeds[pick]]
 
     nonzero = sum(1 for a, _ in full if a > 0)
@@ -77,7 +83,7 @@ def main() -> int:
           f"{t_ref * args.points:.0f} s for {args.points} speeds (extrapolated)")
     print(f"full spectrum, fast path: sweep {t_full:.3f} s ({t_full / args.points * 1e3:.1f} ms a speed; target "
           f"≤ 1.0 s), {t_ref * args.points / t_full:.0f}x the general path, {t_full / t_mesh:.0f}x the mesh "
-          f"harmonics; one simulation from rest of a new realisation (tables included) {t_one * 1e3:.0f} ms "
+          f"harmonics; one simulation from rest of a new realisation (tables included, median of 3) {t_one * 1e3:.0f} ms "
           f"(target ≤ 50 ms; general path {t_ref / t_one:.0f}x longer), status {one.status}")
     rel = [abs(f.max - r.max) / abs(r.max) for f, (r, _) in zip(fast_pts, ref)]
     print(f"fast vs general path at {len(pick)} speeds from rest: max relative difference of max x̄ {max(rel):.1e}")
