@@ -191,6 +191,8 @@ def main() -> int:
     ap.add_argument("--root", default=str(ROOT), help="the checkout whose run_dashboard.py is served")
     ap.add_argument("--lecture", action="store_true", help="the lecture-hall timings instead (lecture_timings.py)")
     ap.add_argument("--viewers", type=int, default=10, help="--lecture: viewers (1 browser + raw clients)")
+    ap.add_argument("--torques", type=int, default=4, help="--lecture: torque steps per mode")
+    ap.add_argument("--modes", default="on,off", help="--lecture: animation modes to run, in order")
     args = ap.parse_args()
     if args.lecture:
         return lecture(args)
@@ -202,7 +204,7 @@ def main() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(root / ".numba_cache"))
+    env = dict(os.environ, NUMBA_CACHE_DIR=os.environ.get("NUMBA_CACHE_DIR") or str(root / ".numba_cache"))
     loads = [os.getloadavg()[0]]
     proc = subprocess.Popen([sys.executable, str(root / "run_dashboard.py"), "--port", str(port)],
                             cwd=root, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -300,8 +302,9 @@ def lecture(args) -> int:
     import lecture_timings
 
     results = {}
-    for mode in ("on", "off"):
-        results[mode] = lecture_timings.run(viewers=args.viewers, clicks=args.clicks, animation=mode == "on", log=log)
+    for mode in [m.strip() for m in args.modes.split(",") if m.strip()]:
+        results[mode] = lecture_timings.run(viewers=args.viewers, clicks=args.clicks, torques=args.torques,
+                                            animation=mode == "on", log=log)
         log(f"animation {mode} done")
     print(f"machine: {os.cpu_count()} cores; served from {ROOT}")
     for line in lecture_timings.report(results, args.viewers):

@@ -68,7 +68,9 @@ class Server:
         self.url = f"http://127.0.0.1:{self.port}/"
         self.log_path = Path(tempfile.mkstemp(prefix="spurdyn-server-", suffix=".log")[1])
         self._log = open(self.log_path, "w", encoding="utf-8")
-        e = dict(os.environ, NUMBA_CACHE_DIR=str(ROOT / ".numba_cache"), PYTHONUNBUFFERED="1", **(env or {}))
+        # a worktree shares the main checkout's compiled kernels when NUMBA_CACHE_DIR says where they are
+        cache = os.environ.get("NUMBA_CACHE_DIR") or str(ROOT / ".numba_cache")
+        e = dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONUNBUFFERED="1", **(env or {}))
         self.proc = subprocess.Popen([sys.executable, str(ROOT / "run_dashboard.py"), "--port", str(self.port),
                                       *args], cwd=ROOT, env=e, stdout=self._log, stderr=subprocess.STDOUT,
                                      text=True, start_new_session=True)
