@@ -100,6 +100,8 @@ def run(*, viewers: int = 10, clicks: int = 8, torques: int = 4, animation: bool
                     page.wait_for_function("() => window.__fine !== null", timeout=120_000)
                     out["coarse"].append(page.evaluate("() => window.__coarse") - 1e3 * t_wall)
                     out["fine"].append(page.evaluate("() => window.__fine") - 1e3 * t_wall)
+                    log(f"  torque step {k}: sent at {t_wall:.3f} (time.time()); coarse drawn +{out['coarse'][-1]:.0f} ms, "
+                        f"fine +{out['fine'][-1]:.0f} ms")
                 except Exception:
                     log(f"  torque step {k}: no coarse-then-fine redraw within 120 s")
                 if raw_viewers:
