@@ -1,12 +1,20 @@
 """The session's requests to its solver lanes: a point solve and a sweep from the GUI's inputs (read and checked
 here), the sweep's debounce after a case change, and the hold on the 3D animation while an answer is on its way.
 
+The debounce has a leading edge: a case change after SWEEP_DEBOUNCE_S of quiet (a click on a slider's track, a
+typed value, the presenter's one update) submits the sweep at once, so its coarse pass is on screen without
+waiting out the debounce (it was a third of the torque -> diagram time in a lecture room). The changes that
+follow within the debounce (a drag sends one every 50 ms) cancel it and wait for the sliders to rest as before,
+so a drag costs one early sweep (its coarse pass is some tens of ms of solving) and then the one for where it
+stopped. The trailing timer does not run the same request again while it is still the lane's newest.
+
 A collaborator of :class:`dashboard.session.Session` on its inbox thread (not a mixin): the session keeps the
 panels and the state, this module decides what goes to which lane.
 """
 from __future__ import annotations
 
 import threading
+import time
 
 from solver.validation import InputError
 
@@ -26,6 +34,8 @@ class Requests:
         self.plots, self.gears, self.lanes, self.results = plots, gears, lanes, results
         self._post, self._applied = post, applied
         self._sweep_timer: threading.Timer | None = None
+        self._last_change_s = -float("inf")  # time.monotonic() of the last case change (the leading edge)
+        self._submitted: tuple | None = None  # (SweepRequest, lane generation) of the newest sweep sent
 
     def read(self):
         """(Settings, Case) from the GUI, or None after reporting the bad input (status and field)."""
@@ -63,21 +73,31 @@ class Requests:
         return True
 
     def schedule_sweep(self) -> None:
-        """The sweep, once the sliders have rested SWEEP_DEBOUNCE_S (the running one is cancelled now)."""
+        """The sweep of a case change: at once after a quiet spell (the leading edge), and again once the sliders
+        have rested SWEEP_DEBOUNCE_S if the inputs moved on meanwhile (the running one is cancelled now)."""
         self.cancel_timer()
         self.lanes.sweep.cancel()  # the running sweep is for inputs that no longer hold
-        self._sweep_timer = threading.Timer(SWEEP_DEBOUNCE_S, self._post, args=(self.sweep,))
+        now = time.monotonic()
+        quiet = now - self._last_change_s >= SWEEP_DEBOUNCE_S
+        self._last_change_s = now
+        if quiet:
+            self.sweep()
+        self._sweep_timer = threading.Timer(SWEEP_DEBOUNCE_S, self._post, args=(self.sweep,),
+                                            kwargs={"unless_sent": True})
         self._sweep_timer.daemon = True
         self._sweep_timer.start()
 
-    def sweep(self) -> None:
-        """Submit the sweep of the GUI's inputs (nothing if an input was refused)."""
+    def sweep(self, *, unless_sent: bool = False) -> None:
+        """Submit the sweep of the GUI's inputs (nothing if an input was refused). ``unless_sent``: nothing if the
+        same request is still the sweep lane's newest job (the debounce's trailing edge after a leading one)."""
         got = self.read()
         if got is None:
             return
         s, case = got
-        self.state.settings = s  # the sweep settings it ran with are the accepted ones now
         req = SweepRequest(case, s.sweep_start, s.sweep_stop, s.sweep_points, s.sweep_direction, s.sweep_reference)
+        if unless_sent and self._submitted == (req, self.lanes.sweep.latest_gen):
+            return
+        self.state.settings = s  # the sweep settings it ran with are the accepted ones now
         self.state.sweep_refining = True
         self.plots.pointer.set_range(s.sweep_start, s.sweep_stop)
         self.plots.point_at(self.plots.pointer.read())  # a pointer off the new range sits on its edge
@@ -85,7 +105,8 @@ class Requests:
         self.status.set(sweep="Diagrams: sweep: queued")
         self.plots.set_busy("sweep", True)
         self.gears.hold()  # as for a point request: the diagrams do not wait behind 3D frames (scene3d.py)
-        self.lanes.sweep.submit("dashboard.jobs:sweep", req, key=("sweep", req))
+        gen = self.lanes.sweep.submit("dashboard.jobs:sweep", req, key=("sweep", req))
+        self._submitted = (req, gen)
         self.state.sweep_case = case
         self._applied()
 

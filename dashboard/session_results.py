@@ -141,7 +141,8 @@ class ResultViews:
         st = self.state
         point = st.point_result.response if (st.point_result is not None and self.matching_runs()) else None
         self.plots.draw_sweeps(st.sweep_runs, current_speed=float(self.controls.value("speed")),
-                               refining=st.sweep_refining, point=point, point_label=str(st.settings.start_from))
+                               refining=st.sweep_refining, point=point, point_label=str(st.settings.start_from),
+                               flush=self._flush)
         if point is not None:
             self.plots.set_sweep_note(attractors.comparison(point, st.sweep_runs, st.settings.start_from))
         self.after_sweeps()

@@ -88,6 +88,34 @@ def test_a_torque_change_solves_the_new_case_and_the_sweep_follows_after_the_deb
     assert sl.jobs[-1][2].spec.torque_Nm == 250.0
 
 
+def test_a_single_case_change_sweeps_at_once_and_the_debounce_does_not_repeat_it(make, monkeypatch):
+    monkeypatch.setattr(session_requests, "SWEEP_DEBOUNCE_S", 0.2)
+    s, gui, pl, sl, _ = make()
+    n = len(sl.jobs)
+    gui.input("Torque (N m)").user_sets(250.0, FakeClient())
+    settle(s)
+    assert len(sl.jobs) == n + 1 and sl.jobs[-1][2].spec.torque_Nm == 250.0  # no wait for the debounce
+    threading.Event().wait(0.5)
+    settle(s)
+    assert len(sl.jobs) == n + 1, "the trailing edge ran the same sweep again (it would restart the fine pass)"
+
+
+def test_a_drag_sweeps_where_it_starts_and_where_it_rests_only(make, monkeypatch):
+    monkeypatch.setattr(session_requests, "SWEEP_DEBOUNCE_S", 1.0)  # the drag's updates all fall within it
+    s, gui, pl, sl, _ = make()
+    n = len(sl.jobs)
+    torque = gui.input("Torque (N m)")
+    for value in (210.0, 220.0, 230.0, 240.0, 250.0):
+        torque.user_sets(value, FakeClient())
+        settle(s)
+    assert [req.spec.torque_Nm for _, _, req in sl.jobs[n:]] == [210.0]  # the leading edge only, so far
+    assert sl.latest_gen > sl.jobs[-1][0], "the next update cancelled the early sweep"
+    threading.Event().wait(1.5)
+    settle(s)
+    assert [req.spec.torque_Nm for _, _, req in sl.jobs[n:]] == [210.0, 250.0]
+    assert sl.jobs[-1][0] == sl.latest_gen
+
+
 def test_a_point_result_is_drawn_and_a_stale_one_is_not(make):
     s, gui, pl, _, gears = make()
     first_gen, _, req = pl.jobs[0]

@@ -121,18 +121,25 @@ class PlotsPanel:
         self.show(self.phase, self.decorate("phase", phase))
         self.show(self.spectrum, self.decorate("spectrum", F.spectrum(resp, teeth=teeth)))
 
-    def draw_sweeps(self, runs, *, current_speed: float, refining: bool, point=None, point_label: str = "") -> None:
-        """The diagrams; ``point``: the point solve's Response, drawn at its speed (None: it is of another case)."""
+    def draw_sweeps(self, runs, *, current_speed: float, refining: bool, point=None, point_label: str = "",
+                    flush=None) -> None:
+        """The diagrams; ``point``: the point solve's Response, drawn at its speed (None: it is of another case).
+        ``flush`` sends the amplitude–frequency diagram before the bifurcation diagram is built: the browser
+        redraws every mounted plot of a message window in one go (the bifurcation's tab is mounted while hidden),
+        so the diagram on show by default does not wait for the other one."""
         if not runs:
             return
         af = overlays.separate_branches(F.amplitude_frequency(runs, current_speed=current_speed, refining=refining))
-        bif = F.bifurcation(runs, current_speed=current_speed, refining=refining)
         if point is not None:
             overlays.point_on_amplitude(af, point, point_label)
-            overlays.point_on_bifurcation(bif, point, point_label)
         else:
             self.set_sweep_note("")
         self.show(self.af, self.decorate("af", af))
+        if flush is not None:
+            flush()
+        bif = F.bifurcation(runs, current_speed=current_speed, refining=refining)
+        if point is not None:
+            overlays.point_on_bifurcation(bif, point, point_label)
         self.show(self.bif, self.decorate("bif", bif))
 
     def show(self, handle, fig) -> None:
