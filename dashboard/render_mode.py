@@ -15,7 +15,14 @@ What the cheap mode changes, all inside that one browser (a GPU presenter in the
 * fewer 3D frames: viser's requests for a frame become at most ``CHEAP_FPS`` single frames a second (viser's
   own request draws for 250 ms after it; the last pose is always drawn). Skipping the renderer's draws instead
   was measured slower: viser's frame loop kept spinning, and headless Chromium's software compositor with it;
-* at a lower resolution (viser's own ``fixedDpr`` setting, ``CHEAP_DPR``; its adaptive resolution otherwise).
+* at a lower resolution (viser's own ``fixedDpr`` setting, ``CHEAP_DPR``; its adaptive resolution otherwise);
+* no 3D frame while an answer is on its way (the quiet spells, ``QUIET_*_MS``): from the user's input on the page,
+  and while GUI messages keep arriving (the presenter's change reaching a viewer: the status, then the plots).
+  Measured in a Chrome trace (headless, software compositing): each 3D frame blocks the page's main thread
+  250-300 ms at the next commit, which reads the WebGL canvas back (``GLES2::ReadPixels`` waiting for
+  SwiftShader), so a frame asked for by the status line's "solving…" held the time history's redraw behind it.
+  The server's hold on the animation (dashboard/scene3d.py) stops the scene messages, but not these frames:
+  viser asks for one on every message, GUI messages included, and a frame already due from the last pose.
 
 Measured first (docs/dashboard.md, benchmarks/bench_render_mode.py): in headless Chromium the page's main thread
 spends 2-9 ms per 3D frame and the GPU process (SwiftShader) 50-180 % of a core, so the cost is the rasterising,
@@ -36,6 +43,10 @@ CHEAP_LABEL = "Cheap 3D"
 # 3D frames a second at most in the cheap mode (viser's heartbeat adds one a second; the page reports the rate)
 CHEAP_FPS = 3.0
 CHEAP_DPR = 0.5  # render resolution in the cheap mode (device pixels per CSS pixel)
+# The quiet spells of the cheap mode (ms): no 3D frame from a user's input on the page (not on the 3D canvas) until
+# QUIET_INPUT_MS later, nor until QUIET_GUI_MS after the last GUI message (a plot, the status line) arrived, but
+# one frame at least every QUIET_MAX_MS (a long job's progress messages must not freeze the gears).
+QUIET_INPUT_MS, QUIET_GUI_MS, QUIET_MAX_MS = 1000, 300, 2000
 RENDERER_CHARS = 120  # a renderer string is a short vendor/driver name
 SOFTWARE = ("swiftshader", "llvmpipe", "softpipe", "software", "microsoft basic render")  # viser's list + Windows
 _REPORT = re.compile(r"r1\|([^|]{0,%d})\|([01])\|([01])\|(\d{1,3}(?:\.\d)?)" % RENDERER_CHARS)
@@ -76,7 +87,7 @@ def is_software(renderer: str) -> bool:
 _SCRIPT = (
     "window.__spurdynRenderU=U;"
     "if(!window.__spurdynRenderOn){window.__spurdynRenderOn=1;"
-    "var S=window.__spurdynRenderState={cheap:false,fps:0,dpr:0,hooked:false,drawn:0,renderer:''};"
+    "var S=window.__spurdynRenderState={cheap:false,fps:0,dpr:0,hooked:false,drawn:0,quieted:0,renderer:''};"
     "try{var c=document.createElement('canvas'),g=c.getContext('webgl2')||c.getContext('webgl'),"
     "x=g&&g.getExtension('WEBGL_debug_renderer_info');"
     "S.renderer=g?String(x?g.getParameter(x.UNMASKED_RENDERER_WEBGL):g.getParameter(g.RENDERER)):'no WebGL';"
@@ -101,15 +112,27 @@ _SCRIPT = (
     # fewer frames: viser's requests become at most S.fps single frames a second (R3F's invalidate; viser's own
     # request draws for 250 ms after each); skipping the renderer's draws instead kept the frame loop spinning,
     # and the software compositor with it (measured slower)
-    "var ask=function(){timer=0;last=performance.now();R.invalidate();};"
+    # the quiet spells: a frame due meanwhile waits for the spell's end (then the latest pose is drawn)
+    "var quiet=0,drawnAt=0,hush=function(ms){quiet=Math.max(quiet,performance.now()+ms);};"
+    "var hold=function(now){return now-drawnAt<" + str(QUIET_MAX_MS) + "?quiet-now:0;};"
+    "['pointerdown','keydown'].forEach(function(t){document.addEventListener(t,function(e){"
+    "if(S.cheap&&!(e.target&&e.target.closest&&e.target.closest('canvas')))hush(" + str(QUIET_INPUT_MS) + ");},"
+    "true);});"
+    "var ask=function(){timer=0;var now=performance.now(),w=hold(now);if(w>0){S.quieted++;"
+    "timer=setTimeout(ask,w);return;}last=now;R.invalidate();};"
     "var gui=function(q){return q.type.indexOf('Gui')===0||q.type.indexOf('Notification')>=0;};"
     "var wrap=function(){if(!S.cheap)return orig.apply(this,arguments);"
-    "if(!due&&m.messageQueue.some(gui)){due=1;queueMicrotask(drain);}"
-    "var wait=S.fps>0?1000/S.fps-(performance.now()-last):0;if(wait<=0){last=performance.now();"
-    "return S.fps>0?R.invalidate():orig.apply(this,arguments);}if(!timer)timer=setTimeout(ask,wait);};"
+    "if(m.messageQueue.some(gui)){hush(" + str(QUIET_GUI_MS) + ");if(!due){due=1;queueMicrotask(drain);}}"
+    "var now=performance.now(),wait=Math.max(S.fps>0?1000/S.fps-(now-last):0,hold(now));"
+    "if(wait<=0){last=now;return S.fps>0?R.invalidate():orig.apply(this,arguments);}"
+    "if(!timer)timer=setTimeout(ask,wait);};"
     "wrap.__spurdyn=1;m.requestRender=wrap;"
     "setInterval(function(){if(!m.requestRender.__spurdyn){orig=m.requestRender;m.requestRender=wrap;}},500);"
-    "var gl=st.gl,render=gl.render;gl.render=function(a,b){S.drawn++;return render.call(this,a,b);};"
+    # a frame asked for in a quiet spell by another path (R3F's own invalidation when a drained scene message
+    # changes a node, viser's 1 s heartbeat) is not drawn either: it is asked for again when the spell ends
+    "var gl=st.gl,render=gl.render;gl.render=function(a,b){var now=performance.now();"
+    "if(S.cheap&&hold(now)>0&&m.getRenderRequestState==='ready'){S.quieted++;if(!timer)timer=setTimeout(ask,"
+    "hold(now));return;}drawnAt=now;S.drawn++;return render.call(this,a,b);};"
     "S.hooked=true;return true;};"
     "window.__spurdynRender=function(on,fps,dpr){hook();S.cheap=!!on&&S.hooked;S.fps=fps;S.dpr=dpr;"
     "if(V)V.useDevSettings.set({fixedDpr:S.cheap?dpr:null});if(R)R.invalidate();report(true);};"
