@@ -14,18 +14,31 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 sys.path.insert(0, str(ROOT / "tests"))
 
-from browser_pages import CHROMIUM, PLOT_PATH, open_page  # noqa: E402
+from browser_pages import CHROMIUM, PLOT_PATH, input_of, open_page  # noqa: E402
 
 if not Path(CHROMIUM).exists():
     pytest.skip("needs /usr/bin/chromium", allow_module_level=True)
 sync_api = pytest.importorskip("playwright.sync_api")
 
-from dashboard.render_mode import CHEAP_DPR, CHEAP_LABEL  # noqa: E402
+from dashboard.render_mode import CHEAP_DPR, CHEAP_LABEL, QUIET_INPUT_MS  # noqa: E402
 
 # the page's own record of the mode, and the 3D canvas's drawing buffer against its CSS width (the resolution)
 PAGE_STATE = """() => { const s = window.__spurdynRenderState || {}; const c = document.querySelector('canvas[data-engine]');
     return {cheap: !!s.cheap, hooked: !!s.hooked, renderer: s.renderer || '', fps: s.fps || 0,
             ratio: c && c.clientWidth ? c.width / c.clientWidth : 0}; }"""
+
+
+# At pointerdown on the speed slider (after the page script's own listener): the 3D frames drawn so far; when the
+# time history's line changes: the frames drawn by then and the ms since pointerdown
+QUIET_ARM = """(plot) => { const S = window.__spurdynRenderState; window.__quiet = null;
+    const d0 = document.querySelector(plot).getAttribute('d');
+    document.addEventListener('pointerdown', () => {
+        const t0 = performance.now(), n0 = S.drawn;
+        const obs = new MutationObserver(() => { const q = document.querySelector(plot);
+            if (q && q.getAttribute('d') !== d0) { obs.disconnect();
+                window.__quiet = {before: n0, after: S.drawn, ms: performance.now() - t0}; } });
+        obs.observe(document.body, {subtree: true, attributes: true, childList: true}); },
+        {capture: true, once: true}); }"""
 
 
 def _wait(predicate, timeout_s=60.0):
@@ -69,6 +82,18 @@ def test_a_software_renderer_is_put_in_the_cheap_mode_and_may_leave_it(dash, tmp
             server = _wait(lambda: d.render_modes.state(cid)["applied"] and d.render_modes.state(cid))
             assert server["software"] and server["cheap"] and server["applied"]
             page.screenshot(path=str(out / "render-mode-1280x720.png"))
+
+            # no 3D frame is drawn while the answer to a slider release is on its way, and the gears go on after
+            assert _wait(lambda: page.evaluate("() => window.__spurdynRenderState.drawn") > 0, 30)
+            page.evaluate(QUIET_ARM, PLOT_PATH)
+            track = input_of(page, "Speed Ω")
+            bb = track.bounding_box()
+            page.mouse.click(bb["x"] + 0.8 * bb["width"], bb["y"] + bb["height"] / 2)
+            quiet = _wait(lambda: page.evaluate("() => window.__quiet"), 60)
+            assert quiet, "the time history did not change after the click"
+            if quiet["ms"] < QUIET_INPUT_MS:  # a slower answer (a loaded machine) outlasts the input's spell
+                assert quiet["after"] == quiet["before"], quiet
+            assert _wait(lambda: page.evaluate("() => window.__spurdynRenderState.drawn") > quiet["after"], 30)
             page.set_viewport_size({"width": 1600, "height": 1000})
             time.sleep(1.5)
             page.screenshot(path=str(out / "render-mode-1600x1000.png"))
