@@ -11,7 +11,9 @@ timestamps its own redraws. One clock: Date.now() in the page, time.time() here 
 * follow: the presenter's tab report and camera message -> the browser viewer's tab selected, its own camera
   message with the new pose (the browser reports its camera as it moves).
 * torque → amplitude–frequency: the presenter sets a new torque; the diagram's title turns "(refining…)" (the
-  coarse pass, after the case-change debounce of 0.6 s) and then back (the fine pass).
+  coarse pass: a single change is swept at once, the case-change debounce's leading edge,
+  dashboard/session_requests.py) and then back (the fine pass). Each step's send time and redraws are logged
+  (stderr), to line up with a server-side trace.
 """
 from __future__ import annotations
 
