@@ -97,6 +97,8 @@ def point_chaos(model, resp, *, iterations: int = BADGE_ITERATIONS) -> tuple[flo
 def chaos_badge(result) -> str:
     """'chaotic: λ₁ = +0.031 /T, K = 0.99' or 'regular: λ₁ = −0.021 /T, K = 0.02' for a PointResult (with λ₁, K)."""
     lam, err, k = (getattr(result, n, math.nan) for n in ("lyapunov", "lyapunov_error", "zero_one"))
+    if getattr(result, "chaos_pending", False):
+        return "λ₁: computing…"
     if lam is None or not math.isfinite(lam):
         model, resp = getattr(result, "model", None), getattr(result, "response", None)
         if model is not None and resp is not None and _costly(model) and getattr(resp, "period", None):

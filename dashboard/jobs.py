@@ -8,6 +8,7 @@ small cache: moving the speed slider does not rebuild it.
 from __future__ import annotations
 
 import collections
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
@@ -51,6 +52,7 @@ class PointResult:
     lyapunov_error: float = float("nan")
     zero_one: float = float("nan")  # the 0-1 test's K
     error_rms: float = 0.0  # rms of the composite error ē of the solved model, × 2b (error_rms_um: in µm)
+    chaos_pending: bool = False  # the plots' answer sent ahead of λ₁ and K (point: the final result follows)
 
     @property
     def error_rms_um(self) -> float | None:
@@ -141,9 +143,17 @@ def point(req: PointRequest, ctx=None) -> PointResult:
     t0 = time.perf_counter()
 
     resp = simulate(model, float(req.speed), initial_state=req.initial_state)
-    lam, err, k = point_chaos(model, resp) if resp.status != "unbounded" else (float("nan"),) * 3
-    return PointResult(resp, model.scale, model.load, t_model, time.perf_counter() - t0, response_warnings(resp),
-                       model, lam, err, k, error_rms(model))
+    answer = PointResult(resp, model.scale, model.load, t_model, time.perf_counter() - t0, response_warnings(resp),
+                         model, error_rms=error_rms(model))
+    if resp.status == "unbounded":
+        return answer
+    if ctx is not None:
+        # the plots go out now; λ₁ and K (300 mesh periods iterated: 12-25 ms on a quiet machine, 30-70 ms under
+        # load, as long as the solve or longer) follow in the final result, which changes only the badge
+        ctx.partial(dataclasses.replace(answer, chaos_pending=True))
+    lam, err, k = point_chaos(model, resp)
+    return dataclasses.replace(answer, solve_seconds=time.perf_counter() - t0, lyapunov=lam, lyapunov_error=err,
+                               zero_one=k)
 
 
 def error_rms(model: Model) -> float:

@@ -58,9 +58,19 @@ def _drawn(pair, tolerance, seed: int, n_harmonics: int) -> DrawnProfiles:
 def point(req, ctx=None) -> ReviewPointResult:
     from solver.analysis.dynamic_factor import dynamic_factor, static_force_N
 
-    res = plain_point(req, ctx)
-    out = ReviewPointResult(**res.__dict__)
     spec = req.spec
+    early = None if ctx is None else _EarlyReview(ctx, spec)
+    res = plain_point(req, early)
+    out = _review(res, spec)
+    if out.stiffness is None or out.dynamic_note:
+        return out
+    out.dynamic = dynamic_factor(res.model, res.response, damping=DAMPING_FORCE, static_force_N=static_force_N(spec))
+    return out
+
+
+def _review(res, spec) -> ReviewPointResult:
+    """The point's result with the review's quantities except K_v (its note says why there is none)."""
+    out = ReviewPointResult(**res.__dict__)
     if not hasattr(spec, "stiffness"):
         out.dynamic_note = "a dimensionless model: no gear pair, no physical forces"
         return out
@@ -70,10 +80,24 @@ def point(req, ctx=None) -> ReviewPointResult:
         out.dynamic_note = "K_v is defined for the exact dead zone (smoothing is on)"
     elif res.response.status in ("diverged", "unbounded"):
         out.dynamic_note = f"no K_v: the response is {res.response.status}"
-    else:
-        out.dynamic = dynamic_factor(res.model, res.response, damping=DAMPING_FORCE,
-                                     static_force_N=static_force_N(spec))
     return out
+
+
+class _EarlyReview:
+    """The job context for jobs.point: its early answer (the plots, ahead of λ₁ and K) goes out as a review
+    result too, K_v still to come (its note says so), so the session holds one kind of result throughout."""
+
+    def __init__(self, ctx, spec):
+        self._ctx, self._spec = ctx, spec
+
+    def partial(self, res) -> None:
+        out = _review(res, self._spec)
+        if out.stiffness is not None and not out.dynamic_note:
+            out.dynamic_note = "computing…"
+        self._ctx.partial(out)
+
+    def __getattr__(self, name):  # should_stop, progress: the lane's own
+        return getattr(self._ctx, name)
 
 
 @dataclass(frozen=True)

@@ -35,23 +35,18 @@ class ResultViews:
         if ev.stale and ev.kind != "restarted":
             return
         st, status = self.state, self.status
-        if ev.kind == "result":
-            t0 = st.point_submitted_s.pop(ev.gen, None)
+        if ev.kind == "partial":  # the plots' answer ahead of λ₁ and K (jobs.point): everything but the badge
+            st.point_result, st.point_partial_gen = ev.result, ev.gen
+            self.draw_point(final=False)
+            self._point_answered(ev)
+        elif ev.kind == "result" and st.point_partial_gen == ev.gen:
+            st.point_result = ev.result  # the same response with λ₁ and K: the phase portrait's badge changes
+            self.plots.draw_phase(ev.result.response, badge=chaos_badge(ev.result), section=self._section(ev.result))
+            self.after_point()
+        elif ev.kind == "result":
             st.point_result = ev.result
             self.draw_point()
-            took = f"updated in {_clock() - t0:.1f} s" if t0 is not None else "updated"
-            if not st.first_done:
-                self._warmup_done()
-            what = st.described.pop(ev.gen, f"Ω = {ev.result.response.speed:.3f}")
-            why = ""
-            if ev.cached:
-                why = " (a remembered result)"
-            elif not st.first_done:  # the first request also waited for the solver to start
-                why = " (the solver was starting)"
-            st.first_done = True
-            status.line.set(point=f"Plots: {took}, {what}{why}", warning="; ".join(ev.result.warnings))
-            self.controls.rpm.content = rpm_text(ev.result, st.settings.speed)
-            self.refresh_info()
+            self._point_answered(ev)
         elif ev.kind == "error":
             self.plots.set_busy("point", False, "not updated: the solve failed")
             status.line.set(point="Plots: the solve failed", error=ev.message.splitlines()[0])
@@ -62,6 +57,27 @@ class ResultViews:
             self._warmup_done()
             status.line.set(ready=f"solver ready after {ev.seconds:.1f} s" + (f"; {ev.message}" if ev.message else ""))
         status.show()
+
+    def _point_answered(self, ev: Event) -> None:
+        """The status line and the info of a point answer on screen (its time from the request)."""
+        st = self.state
+        t0 = st.point_submitted_s.pop(ev.gen, None)
+        took = f"updated in {_clock() - t0:.1f} s" if t0 is not None else "updated"
+        if not st.first_done:
+            self._warmup_done()
+        what = st.described.pop(ev.gen, f"Ω = {ev.result.response.speed:.3f}")
+        why = ""
+        if ev.cached:
+            why = " (a remembered result)"
+        elif not st.first_done:  # the first request also waited for the solver to start
+            why = " (the solver was starting)"
+        st.first_done = True
+        self.status.line.set(point=f"Plots: {took}, {what}{why}", warning="; ".join(ev.result.warnings))
+        self.controls.rpm.content = rpm_text(ev.result, st.settings.speed)
+        self.refresh_info()
+
+    def _section(self, res):
+        return self.section.for_point(res) if self.section is not None else None
 
     def on_sweep_event(self, ev: Event) -> None:
         if self.section is not None and self.section.owns(ev):  # a dense section shares the sweep lane
@@ -112,7 +128,9 @@ class ResultViews:
             self._request_point()  # the branch's state it starts from is known now
 
     # --- drawing ---
-    def draw_point(self) -> None:
+    def draw_point(self, final: bool = True) -> None:
+        """The point's plots (and its marker on the diagrams); ``final``: λ₁ and K are in (else the badge says they
+        are being computed and the design review's views wait for them)."""
         st = self.state
         res = st.point_result
         if res is None:
@@ -122,14 +140,14 @@ class ResultViews:
         self.plots.draw_point(res.response, show_x=bool(c.value("show_x")), show_error=bool(c.value("show_error")),
                               show_contact=bool(c.value("show_contact")), flush=self._flush,
                               notes=[n for n in (st.start_note, note) if n], badge=chaos_badge(res),
-                              section=self.section.for_point(res) if self.section is not None else None,
-                              teeth=_hunting_teeth(res, st.point_case))
+                              section=self._section(res), teeth=_hunting_teeth(res, st.point_case))
         self.gears.set_response(res.response)  # the 3D view follows the orbit the chosen start settled on
         if st.marker_dirty or self.matching_runs():
             st.marker_dirty = False
             self._flush()
             self.redraw_sweeps()
-        self.after_point()
+        if final:
+            self.after_point()
         self.gears.resume()
 
     def matching_runs(self) -> list:

@@ -27,6 +27,7 @@ class SessionState:
     case: object  # the Case the GUI describes (base_case with the GUI's values)
     settings: object  # the last valid Settings applied
     point_result: object = None  # dashboard.jobs.PointResult of the latest point solve
+    point_partial_gen: int = -1  # lane generation whose plots went out ahead of its λ₁ and K (jobs.point)
     sweep_runs: list = field(default_factory=list)  # [(label, SweepResult, is_reference)]
     sweep_refining: bool = False  # the sweeps shown are the coarse pass
     inputs_at_error: tuple = ()  # the widgets' raw values when an input was last refused

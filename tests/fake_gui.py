@@ -190,10 +190,11 @@ class FakeLane:
             self.cancels += 1
             return self._gen
 
-    def answer(self, gen: int, result, **kw) -> None:
+    def answer(self, gen: int, result, kind: str = "result", **kw) -> None:
+        """The lane's event for job `gen`: its result (kind "partial": an early answer of a job that refines)."""
         from dashboard.worker import Event
 
-        self.on_event(Event("result", gen=gen, result=result, stale=gen != self._gen, **kw))
+        self.on_event(Event(kind, gen=gen, result=result, stale=gen != self._gen, **kw))
 
 
 class FakeClient:

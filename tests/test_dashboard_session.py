@@ -230,3 +230,42 @@ def test_state_is_written_only_on_the_inbox_thread(make, monkeypatch):
     settle(s)
     assert writers == {"session"}
     assert pl.jobs[-1][2].spec.torque_Nm == s.settings.torque_Nm  # the last request is the settings shown
+
+
+class _Partials:
+    """A job context that keeps the partial results (as the solver lane forwards them)."""
+
+    def __init__(self):
+        self.sent = []
+
+    def partial(self, result):
+        self.sent.append(result)
+
+    def should_stop(self):
+        return False
+
+
+def test_a_point_answers_with_its_plots_before_its_chaos_badge(make):
+    """jobs.point sends the plots' answer ahead of λ₁ and K (the design review's K_v still to come); the session
+    draws every plot from it with the badge saying λ₁ is being computed, then changes only the badge."""
+    from dashboard import review_jobs
+
+    s, gui, pl, _, gears = make()
+    gen, _, req = pl.jobs[-1]
+    ctx = _Partials()
+    final = review_jobs.point(req, ctx)
+    (early,) = ctx.sent
+    assert early.chaos_pending and early.response is final.response and not final.chaos_pending
+    assert early.dynamic is None and early.dynamic_note == "computing…" and final.dynamic is not None
+    pl.answer(gen, early, kind="partial")
+    settle(s)
+    assert gears.responses == [early.response] and s.plots.time.figure.to_dict()["data"]
+    assert "λ₁: computing…" in str(s.plots.phase.figure.to_dict()["layout"])
+    assert re.search(r"Plots: updated in [\d.]+ s", status(gui)), status(gui)
+    time_history = s.plots.time.figure
+    pl.answer(gen, final)
+    settle(s)
+    assert s.state.point_result is final and gears.responses == [early.response]  # the 3D view was not redone
+    assert s.plots.time.figure is time_history, "only the phase portrait changes"
+    layout = str(s.plots.phase.figure.to_dict()["layout"])
+    assert "computing" not in layout and "λ₁ = " in layout

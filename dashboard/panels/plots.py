@@ -116,10 +116,14 @@ class PlotsPanel:
         # The time history goes out alone first: the browser redraws every mounted plot of a message window in
         # one go (hidden tabs included), so the others follow in the next window.
         flush()
+        self.draw_phase(resp, badge=badge, section=section)
+        self.show(self.spectrum, self.decorate("spectrum", F.spectrum(resp, teeth=teeth)))
+
+    def draw_phase(self, resp, *, badge: str = "", section=None) -> None:
+        """The phase portrait alone (its badge changes when the point's λ₁ and K arrive after its plots)."""
         phase = F.phase_portrait(resp, badge=badge)
         phase = overlays.section_on_phase(phase, section) if section is not None else phase
         self.show(self.phase, self.decorate("phase", phase))
-        self.show(self.spectrum, self.decorate("spectrum", F.spectrum(resp, teeth=teeth)))
 
     def draw_sweeps(self, runs, *, current_speed: float, refining: bool, point=None, point_label: str = "",
                     flush=None) -> None:
