@@ -137,15 +137,18 @@ class ResultViews:
             return
         c = self.controls
         note = attractors.comparison(res.response, self.matching_runs(), st.settings.start_from)
+
+        def marker():  # the point on the diagrams, right after the time history (plots.draw_point's then)
+            if st.marker_dirty or self.matching_runs():
+                st.marker_dirty = False
+                self.redraw_sweeps()
+                self._flush()
+
         self.plots.draw_point(res.response, show_x=bool(c.value("show_x")), show_error=bool(c.value("show_error")),
                               show_contact=bool(c.value("show_contact")), flush=self._flush,
                               notes=[n for n in (st.start_note, note) if n], badge=chaos_badge(res),
-                              section=self._section(res), teeth=_hunting_teeth(res, st.point_case))
+                              section=self._section(res), teeth=_hunting_teeth(res, st.point_case), then=marker)
         self.gears.set_response(res.response)  # the 3D view follows the orbit the chosen start settled on
-        if st.marker_dirty or self.matching_runs():
-            st.marker_dirty = False
-            self._flush()
-            self.redraw_sweeps()
         if final:
             self.after_point()
         self.gears.resume()

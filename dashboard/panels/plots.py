@@ -106,9 +106,11 @@ class PlotsPanel:
                 h.content = content
 
     def draw_point(self, resp, *, show_x: bool = False, show_error: bool, show_contact: bool, flush,
-                   notes=(), badge: str = "", section=None, teeth=None) -> None:
+                   notes=(), badge: str = "", section=None, teeth=None, then=None) -> None:
         """``badge``: the λ₁ / K line for the phase portrait; ``section``: a dense Poincaré section of this point;
-        ``teeth``: (z1, z2) when the whole error spectrum excited it (its sidebands are named)."""
+        ``teeth``: (z1, z2) when the whole error spectrum excited it (its sidebands are named); ``then``: run after
+        the time history went out, before the phase portrait and the spectrum (the diagrams' marker: the
+        amplitude–frequency diagram is on show by default, those two tabs are not)."""
         self.show(self.time, self.decorate("time", F.time_history(resp, show_x=show_x, show_error=show_error,
                                                                    show_contact=show_contact)))
         self.readout.content = _readout([contact_view.readout(resp, F.period_text(resp)), *notes])
@@ -116,6 +118,8 @@ class PlotsPanel:
         # The time history goes out alone first: the browser redraws every mounted plot of a message window in
         # one go (hidden tabs included), so the others follow in the next window.
         flush()
+        if then is not None:
+            then()
         self.draw_phase(resp, badge=badge, section=section)
         self.show(self.spectrum, self.decorate("spectrum", F.spectrum(resp, teeth=teeth)))
 
