@@ -103,8 +103,8 @@ def coefs_at(t, om, ka, kp, psi, ea, ep, ne, et):
     all instead of one cosine per harmonic and side).
     """
     th = om * t
-    kd = _series(1.0, math.cos(th), math.sin(th), ka, kp)
-    kb = kd if psi == 0.0 else _series(1.0, math.cos(th - psi), math.sin(th - psi), ka, kp)
+    kd = _flank(th, ka, kp)
+    kb = kd if psi == 0.0 else _flank(th - psi, ka, kp)
     return kd, kb, _e2_at(t, om, ea, ep, ne, et)
 
 
@@ -115,10 +115,16 @@ def regime_coefs(r, t, om, ka, kp, psi, ea, ep, ne, et):
     k = 0.0
     th = om * t
     if r == 1 or (r == -1 and psi == 0.0):
-        k = _series(1.0, math.cos(th), math.sin(th), ka, kp)
+        k = _flank(th, ka, kp)
     elif r == -1:
-        k = _series(1.0, math.cos(th - psi), math.sin(th - psi), ka, kp)
+        k = _flank(th - psi, ka, kp)
     return k, _e2_at(t, om, ea, ep, ne, et)
+
+
+@njit(inline="always", **HOT)
+def _flank(th, ka, kp):
+    """κ(τ) of one flank at mesh phase θ (the coast flank: θ − ψ)."""
+    return _series(1.0, math.cos(th), math.sin(th), ka, kp)
 
 
 @njit(inline="always", **HOT)

@@ -44,10 +44,10 @@ LEAD_MARGIN = 1e-3  # the lead-in damps an O(1) start to this fraction of tol (l
 
 @njit(**JIT)
 def prepare_long(par, ipar, kd, kb, G, g0, g1, s2, s1):
-    """Tables of a long forcing period from speed-independent ones (ē'' = s2·G, step-major: step_major; ē = g0,
-    ē' = s1·g1; see
-    integrator.base_for; s2 = Ω², as switching.coarse_offset assumes): A (3, N(m+1), 4) as prepare_from; B
-    (3, N·N_e, 2) the coarse offsets of drive contact only (B[2]); E (N·N_e, 2) = (ē, ē') on the coarse grid;
+    """Tables of a long forcing period from speed-independent ones (integrator.base_for: ē'' = s2·G, G step-major
+    as step_major makes it; ē = g0, ē' = s1·g1; s2 = Ω², as switching.coarse_offset assumes): A (3, N(m+1), 4) as
+    prepare_from; B (3, N·N_e, 2) the coarse offsets of drive contact only (B[2]); E (N·N_e, 2) = (ē, ē') on the
+    coarse grid;
     W (3, N·m, 6) the sub-step offset weights (rk4._weights); F (3, N(2m+2), 2) the factors b_κ and C of every
     regime's coarse offsets (switching.coarse_offset)."""
     c, load, h, psi = par[0], par[1], par[3], par[5]

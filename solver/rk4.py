@@ -42,26 +42,17 @@ def _compose(a, b):
 
 
 @njit(**HOT)
-def affine_onfly(t, length, r, m, par, ka, kp, ea, ep, ne, et):
-    """Affine map of m RK4 sub-steps of total `length` from local time t in regime r (coefficients off the grid:
-    harmonic sums, the error from its node table et when it has one)."""
-    c, load, om, psi = par[0], par[1], par[2], par[5]
-    hs = length / m
-    k0, f0 = regime_force(r, regime_coefs(r, t, om, ka, kp, psi, ea, ep, ne, et), load)
-    out = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
-    for i in range(m):
-        ta = t + i * hs
-        kh, fh = regime_force(r, regime_coefs(r, ta + 0.5 * hs, om, ka, kp, psi, ea, ep, ne, et), load)
-        k1, f1 = regime_force(r, regime_coefs(r, ta + hs, om, ka, kp, psi, ea, ep, ne, et), load)
-        out = _compose(out, rk4_affine(k0, kh, k1, f0, fh, f1, hs, c))
-        k0, f0 = k1, f1
-    return out
+def affine_onfly(t, length, r, par, ka, kp, ea, ep, ne, et):
+    """Affine map of one RK4 step of `length` from local time t in regime r (coefficients off the grid: harmonic
+    sums, the error from its node table et when it has one)."""
+    co = regime_coefs(r, t, par[2], ka, kp, par[5], ea, ep, ne, et)
+    return affine_from(t, length, r, co, par, ka, kp, ea, ep, ne, et)[0]
 
 
 @njit(**HOT)
 def affine_from(t, length, r, co, par, ka, kp, ea, ep, ne, et):
-    """affine_onfly(t, length, r, 1, …) given co = regime_coefs(r, t, …): the same bits, one harmonic sum fewer.
-    Returns the map and regime r's coefficients at t + length (where the next partial step of a crossing starts)."""
+    """affine_onfly given co = regime_coefs(r, t, …), one harmonic sum fewer. Returns the map and regime r's
+    coefficients at t + length (where the next partial step of a crossing starts)."""
     c, load, om, psi = par[0], par[1], par[2], par[5]
     k0, f0 = regime_force(r, co, load)
     kh, fh = regime_force(r, regime_coefs(r, t + 0.5 * length, om, ka, kp, psi, ea, ep, ne, et), load)

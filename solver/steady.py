@@ -55,7 +55,7 @@ def _extremum(z, v, r, kf, x0, xd0, x1, xd1, A, B, par, ipar, ka, kp, ea, ep, lz
     u = min(max(th * m - i, 1e-6), 1.0)  # position inside the sub-step
     val = x0
     for _ in range(8):
-        sub = affine_onfly(t, u * hs, r, 1, par, ka, kp, ea, ep, ne, lz[4])
+        sub = affine_onfly(t, u * hs, r, par, ka, kp, ea, ep, ne, lz[4])
         zt = sub[0] * z + sub[1] * v + sub[4]
         vt = sub[2] * z + sub[3] * v + sub[5]
         e0, e1 = error_at(t + u * hs, om, ea, ep, ne, lz[4])

@@ -155,7 +155,7 @@ def _step_crossing(z, v, r, kf, A, B, jac, J, dur, par, ipar, ka, kp, ea, ep, lz
 @njit(**HOT)
 def _substep(z, v, r, t, length, a, jac, J, dur, par, ipar, ka, kp, ea, ep, et):
     """One RK4 sub-step of `length` from local time t with its tabulated map `a`, split at every crossing (off-grid
-    coefficients: solver.rk4.affine_onfly)."""
+    coefficients: solver.rk4.affine_from)."""
     h = length
     ne = ipar[1]
     om, psi = par[2], par[5]
