@@ -381,7 +381,9 @@ def test_3d_view_renders_and_animates(server, browser, tmp_path_factory):
     frames = []
     for _ in range(2):
         frames.append(png_pixels(canvas.screenshot()))
-        time.sleep(1.5)
+        # longer than the cheap mode's longest pause between 3D frames (2 s while GUI messages stream in:
+        # dashboard/render_mode.py's quiet spells); 1.5 s apart, the two shots showed one frame under load
+        time.sleep(2.5)
     for _ in range(3):  # the software-WebGL notice can come a moment after the first frames
         close_notices(page)
         time.sleep(0.7)
