@@ -44,7 +44,8 @@ def warm_kernels() -> None:
     # (N_e >= hunting.LONG_PERIOD mesh periods and more than 32 harmonics take that path)
     hunting = m.replace(error=tuple((0.004 / (1 + k), 0.3 * k) for k in range(1, 41)), error_period_mesh_cycles=64)
     simulate(hunting, 1.0)
-    sweep(hunting, [0.8, 1.0], "forward", progress=lambda d, t: None, should_stop=lambda: False)
+    # one speed a kernel call: the lead-in between calls (runner.lead_after, called from Python) is compiled too
+    sweep(hunting, [0.8, 1.0], "forward", progress=lambda d, t: None, should_stop=lambda: False, chunk=1)
 
 
 def _dispatchers() -> list:

@@ -217,6 +217,17 @@ DIVERGED = 4  # sweep status code of a speed whose response grew without bound
 
 
 @njit(**JIT)
+def lead_after(status, px, pv, speed, om):
+    """Where a sweep speed's lead-in starts, from the speed before it (hunting.hunting_solve's lead_from, lead_px,
+    lead_pv, lead_om): that speed's record (status, its Poincaré samples px, pv, its speed), or the given state
+    after a diverged one (the sweep restarted it from static equilibrium). The sweep kernel and, between its
+    calls, solver.sweep use this one rule."""
+    if status != DIVERGED:
+        return LEAD_RECORD, px, pv, speed
+    return LEAD_GIVEN, px, pv, om
+
+
+@njit(**JIT)
 def sweep_kernel(speeds, n, caps, z, v, base_par, ne, m, ka, kp, ea, ep, shared, long, base, tol, period_tol, max_mult, newton,
                  newton_start, nonper, o_max, o_min, o_rms, o_period, o_trans, o_status, o_cf, o_px, o_pv, o_final,
                  decay, lead0, lead0_px, lead0_pv, lead0_om):
@@ -236,10 +247,9 @@ def sweep_kernel(speeds, n, caps, z, v, base_par, ne, m, ka, kp, ea, ep, shared,
         dur = np.zeros(3)
         if i == 0:  # the caller's choice (the previous call's last speed, a start from rest, or none)
             lead_from, lead_px, lead_pv, lead_om = lead0, lead0_px, lead0_pv, lead0_om
-        elif o_status[i - 1] != DIVERGED:
-            lead_from, lead_px, lead_pv, lead_om = LEAD_RECORD, o_px[i - 1], o_pv[i - 1], speeds[i - 1]
-        else:  # restarted from static equilibrium after a diverged speed
-            lead_from, lead_px, lead_pv, lead_om = LEAD_GIVEN, o_px[i - 1], o_pv[i - 1], om
+        else:
+            lead_from, lead_px, lead_pv, lead_om = lead_after(o_status[i - 1], o_px[i - 1], o_pv[i - 1],
+                                                              speeds[i - 1], om)
         z, v, nt, p, status, nrec = solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, long, base, caps[i], tol, period_tol,
                                                 max_mult, newton, newton_start, nonper, o_px[i], o_pv[i], stats, dur,
                                                 decay, lead_from, lead_px, lead_pv, lead_om)

@@ -128,15 +128,15 @@ def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOp
 
 
 def _lead_start(o, sp, a, initial_state):
-    """Where the lead-in of speed index a starts (solver.hunting's LEAD_*): its previous speed's record, else
-    the start from rest (any phase), else a given initial state (kept at phase 0: no lead-in)."""
-    from .hunting import LEAD_GIVEN, LEAD_NONE, LEAD_RECORD
-    from .runner import DIVERGED
+    """Where the lead-in of speed index a, the first of a kernel call, starts (solver.hunting's LEAD_*): as the
+    kernel decides within a call (runner.lead_after) after the first speed; at the first, the start from rest (any
+    phase) or a given initial state (kept at phase 0: no lead-in)."""
+    from .hunting import LEAD_GIVEN, LEAD_NONE
+    from .runner import lead_after
 
-    if a > 0 and o["status"][a - 1] != DIVERGED and np.isfinite(o["px"][a - 1]).all():
-        return LEAD_RECORD, o["px"][a - 1], o["pv"][a - 1], float(sp[a - 1])
-    mode = LEAD_GIVEN if (a > 0 or initial_state is None) else LEAD_NONE
-    return mode, o["px"][0], o["pv"][0], float(sp[a])
+    if a > 0:
+        return lead_after(int(o["status"][a - 1]), o["px"][a - 1], o["pv"][a - 1], float(sp[a - 1]), float(sp[a]))
+    return (LEAD_GIVEN if initial_state is None else LEAD_NONE), o["px"][0], o["pv"][0], float(sp[a])
 
 
 def _run_job(job):
