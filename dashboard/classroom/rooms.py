@@ -135,8 +135,17 @@ class SharedRoom:
         with self._lock:
             panels = dict(self.panels)
         p = panels.get(self.lock.presenter) if self.lock is not None else None
-        if p is not None:
-            p.set_viewers([cid for cid in panels if cid != self.lock.presenter])
+        # the whole room leaving at once: a presenter whose own disconnect callback has not run yet is not written
+        # to (viser warns of a write to a closed connection); viser drops a leaving browser from its clients before
+        # those callbacks run, and closes its message buffer before that
+        connected = self.server.get_clients()
+        if p is not None and p.client.client_id in connected and not _closed(p.client):
+            p.set_viewers([cid for cid in panels if cid != self.lock.presenter and cid in connected])
+
+
+def _closed(client) -> bool:
+    """Whether a browser's connection is closed (its viser message buffer is done: nothing written is sent)."""
+    return bool(client._websock_connection.get_message_buffer().done)
 
 
 class _Panel:
