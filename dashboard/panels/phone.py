@@ -60,7 +60,19 @@ _JS = (
     "document.querySelectorAll('.mantine-ScrollArea-root .mantine-Tabs-root').forEach(function(t){"
     "if(opened.has(t))return;var b=t.querySelector('[role=button][aria-expanded]');if(!b)return;opened.add(t);"
     "if(b.getAttribute('aria-expanded')==='false'){b.click();"
-    "setTimeout(function(){if(b.getAttribute('aria-expanded')!=='true')opened.delete(t);},400);}});},500);}"
+    "setTimeout(function(){if(b.getAttribute('aria-expanded')!=='true')opened.delete(t);},400);}});"
+    "document.querySelectorAll('.mantine-ScrollArea-root .js-plotly-plot').forEach(function(p){"
+    "if(!p.__spurdynPhone&&p.on){p.__spurdynPhone=1;p.on('plotly_afterplot',function(){fit(p);});}fit(p);});},500);"
+    # a figure's phone changes (figures/phone_fit.py, in layout.meta): once per figure viser draws (its
+    # Plotly.react gives the plot a new layout object), then the height and the contact strip's domains from the
+    # plot area plotly measured; each relayout draws again, and the next call finds nothing left to change
+    "var fit=function(p){var L=p.layout,f=p._fullLayout;if(!q.matches||!window.Plotly||!L||!f||!f._size"
+    "||p.offsetParent===null)return;var m=L.meta&&L.meta.spurdynPhone;if(!m)return;"
+    "if(p.__spurdynLayout!==L){p.__spurdynLayout=L;if(m.relayout){Plotly.relayout(p,m.relayout);return;}}"
+    "var h=f._size.h,u={},n=0;if(m.plot_px&&h<m.plot_px-2){u.height=Math.ceil(f.height+m.plot_px-h);h=m.plot_px;n++;}"
+    "if(m.strip_px&&f.yaxis2){var lo=m.strip_px/h;if(Math.abs(f.yaxis2.domain[1]-lo)>0.004){"
+    "u['yaxis2.domain']=[0,lo];u['yaxis.domain']=[Math.min(0.9,lo+m.gap_px/h),1];n++;}}"
+    "if(n)Plotly.relayout(p,u);};}"
 )
 
 

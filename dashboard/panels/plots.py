@@ -10,6 +10,7 @@ import copy
 
 from .. import contact_view, overlays
 from .. import figures as F
+from ..figures.phone_fit import with_phone
 from ..figures.style import SCREEN
 from ..plain_text import plain_html
 from .pointer import PointerControls
@@ -162,10 +163,10 @@ class PlotsPanel:
             built, fig = fig, F.Fig()
             fig.data, fig.layout = built.data, copy.deepcopy(built.layout)
             overlays.pointer_on_diagram(fig, self.pointing, self.pointer.lo, self.pointer.hi)
-        if self.style.is_screen:
-            handle.figure = fig
-        else:  # the style changes traces too: a deep copy (the layout is a copy already when pointed)
-            handle.figure = self.style.apply(copy.deepcopy(fig))
+        built = fig
+        if not self.style.is_screen:  # the style changes traces too: a deep copy (the layout is a copy when pointed)
+            fig = self.style.apply(copy.deepcopy(fig))
+        handle.figure = with_phone(fig, built, self.style)  # what a phone changes, applied there (panels/phone.py)
 
     def point_at(self, speed: float | None) -> None:
         """The pointer's band at ``speed`` on both diagrams (None: cleared); the figures as built, no solve."""
