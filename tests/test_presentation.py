@@ -83,3 +83,38 @@ def test_present_style_keeps_distinct_regime_colours(figures):
     present = {t["marker"]["color"] for t in PRESENT.apply(copy.deepcopy(figures["bif"])).data
                if t.get("mode") == "markers"}
     assert len(present) == len(screen)
+
+
+# The phone's changes (dashboard/figures/phone_fit.py): carried in layout.meta, applied by the phone layout's script
+def _phone(fig, style):
+    from dashboard.figures.phone_fit import with_phone
+
+    shown = fig if style.is_screen else style.apply(copy.deepcopy(fig))
+    return json.loads(with_phone(shown, fig, style).to_json())["layout"].get("meta", {}).get("spurdynPhone", {})
+
+
+@pytest.mark.parametrize("style", [SCREEN, PRESENT], ids=["screen", "present"])
+def test_phone_gives_the_contact_strip_room_for_readable_labels(figures, style):
+    from dashboard.panels.phone import TICK_PX
+
+    before = figures["time"].to_json()
+    meta = _phone(figures["time"], style)
+    assert figures["time"].to_json() == before  # the figure as built is not changed
+    tick = meta["relayout"]["yaxis2.tickfont.size"]
+    assert tick >= 12 and tick >= TICK_PX
+    # three labels at ±1 and 0 on the strip's range ±1.4: each gets strip_px / 2.8 px, at least a label's line
+    assert meta["strip_px"] / 2.8 >= 1.15 * tick
+    assert meta["relayout"]["xaxis.anchor"] == "y2"  # the time axis's labels under the strip, not on it
+    assert meta["plot_px"] >= meta["strip_px"] + meta["gap_px"] + 120  # the z̄ plot keeps at least 120 px
+
+
+@pytest.mark.parametrize("name", ["time", "phase", "spectrum", "af", "bif"])
+def test_phone_caps_presentation_text_and_keeps_a_plot_area(figures, name):
+    relayout = _phone(figures[name], PRESENT)["relayout"]
+    sizes = {k: v for k, v in relayout.items() if k.endswith("size")}
+    assert sizes["font.size"] < PRESENT.font_px and sizes["title.font.size"] < PRESENT.title_px
+    assert all(12 <= v <= 14 for v in sizes.values()), sizes
+    assert not [k for k in relayout if k.startswith(("data", "shapes")) or "line" in k]  # lines stay thick
+    assert _phone(figures[name], PRESENT)["plot_px"] >= 150
+    if name != "time":
+        assert _phone(figures[name], SCREEN) == {}  # the screen style's plots as they are (CSS raises the ticks)
