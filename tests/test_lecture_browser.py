@@ -217,8 +217,8 @@ def time_now() -> float:
     return time.time()  # the clock camera_sent stamps with
 
 
-# The phone's text, read from the DOM: every tick label of the shown plots but the contact strip's (y2tick), the
-# status block, the lines over and under the plots
+# The phone's text, read from the DOM: every tick label of the shown plots but the contact strip's (y2tick: checked
+# by _phone_time_history), the status block, the lines over and under the plots
 PHONE_TEXT_JS = """() => { const shown = (e) => e.getBoundingClientRect().height > 0;
     const px = (e) => parseFloat(getComputedStyle(e).fontSize);
     const plots = Array.from(document.querySelectorAll('.js-plotly-plot')).filter(shown);
@@ -248,8 +248,61 @@ def test_phone_layout_shows_a_plot_in_the_first_screen_readably(pw):
         assert text["ticks"] and min(text["ticks"]) >= 12, text
         assert text["status"] and min(text["status"]) >= 13 and 0 <= text["status_top"] < 844 * 0.62, text
         assert text["lines"] and min(text["lines"]) >= 13, text
+        strip = _phone_time_history(page)
         print(f"phone 390x844: ticks {min(text['ticks'])}-{max(text['ticks'])} px, status {min(text['status'])} px, "
-              f"lines {min(text['lines'])} px")
+              f"lines {min(text['lines'])} px, time history {strip}")
         page.screenshot(path=str(Path(tempfile.gettempdir()) / "spurdyn-phone-390x844.png"))
+    finally:
+        server.stop()
+
+
+# The time history on a phone: its z̄ plot area, its contact strip's three labels (size, box), its title's box and
+# every tick label's size
+TIME_HISTORY_JS = """() => { const p = Array.from(document.querySelectorAll('.js-plotly-plot')).find((e) =>
+        e.getBoundingClientRect().height > 0
+        && (e.querySelector('.gtitle')?.textContent || '').startsWith('Time history'));
+    if (!p) return null;
+    const box = (e) => { const r = e.getBoundingClientRect(); return [r.left, r.top, r.right, r.bottom]; };
+    const px = (e) => parseFloat(getComputedStyle(e).fontSize);
+    const labels = Array.from(p.querySelectorAll('g.y2tick text'));
+    return { plot: box(p), main_h: p.querySelector('.nsewdrag[data-subplot="xy"]').getBoundingClientRect().height,
+             strip: labels.map((t) => ({ text: t.textContent, px: px(t), box: box(t) })),
+             title: box(p.querySelector('.gtitle')),
+             ticks: Array.from(p.querySelectorAll('g.xtick text, g.ytick text')).map(px) }; }"""
+
+
+def _phone_time_history(page) -> dict:
+    """The time history readable on a phone: the contact strip's three labels at >= 12 px, apart (no two boxes
+    overlap), the z̄ plot area >= 120 px tall, the title whole inside the plot (phone_fit.py, phone.py)."""
+    page.wait_for_function(f"""() => {{ const t = ({TIME_HISTORY_JS})(); return t !== null && t.strip.length === 3 &&
+        t.strip.every((s) => s.px >= 12) && t.main_h >= 120; }}""", timeout=30_000)
+    page.wait_for_timeout(1000)  # a relayout still under way would move the boxes
+    th = page.evaluate(TIME_HISTORY_JS)
+    labels = sorted(th["strip"], key=lambda s: s["box"][1])
+    assert [s["text"] for s in labels] == ["drive", "free", "back"], th
+    assert all(s["px"] >= 12 for s in labels), th
+    for upper, lower in zip(labels, labels[1:]):
+        assert upper["box"][3] <= lower["box"][1] + 0.5, th  # no two labels overlap
+    assert th["main_h"] >= 120, th
+    left, _, right, _ = th["plot"]
+    assert left <= th["title"][0] and th["title"][2] <= right + 0.5, th  # the title whole
+    return {"main_px": round(th["main_h"]), "strip_label_px": labels[0]["px"],
+            "label_gap_px": round(min(b["box"][1] - a["box"][3] for a, b in zip(labels, labels[1:])), 1),
+            "ticks_px": [min(th["ticks"]), max(th["ticks"])]}
+
+
+@pytest.mark.timeout(400)
+def test_phone_layout_in_presentation_mode_keeps_the_time_history_readable(pw):
+    """Presentation mode on a 390 px phone: its text capped at 12-14 px (18-20 px left a 36 px plot area and cut
+    the title), the z̄ plot >= 120 px tall, the contact strip's labels >= 12 px and apart."""
+    server = bench_load.Server("--no-animation", "--present")
+    try:
+        page = pw(server.url, width=390, height=844, is_mobile=True, has_touch=True)
+        th = _phone_time_history(page)
+        assert 12 <= th["ticks_px"][0] and th["ticks_px"][1] <= 14, th
+        canvas = page.locator("canvas").first.bounding_box()
+        assert canvas["height"] >= 200  # the 3D view still below
+        print(f"phone 390x844 presentation mode: time history {th}")
+        page.screenshot(path=str(Path(tempfile.gettempdir()) / "spurdyn-phone-present-390x844.png"))
     finally:
         server.stop()

@@ -12,13 +12,14 @@ same figure, so the changes travel in it, in ``layout.meta.spurdynPhone``, and t
   figure's height until it is (viser sets height = width × aspect, ≈ 224 px at 390 px wide);
 * ``strip_px``, ``gap_px``: the contact strip this many pixels tall, that far under the main plot (the script
   sets both axes' domains from the measured plot area). Three labels at 12.5 px overlap in the ~17 px strip a
-  domain of 0.13 gives on a phone; ``STRIP_PX`` gives each label ``STRIP_PX / 2.8`` = 15 px (range ±1.4).
+  domain of 0.13 gives on a phone; ``STRIP_PX`` gives each label ``STRIP_PX / 2.8`` = 16 px (range ±1.4), and a
+  13 px label is 15 px tall.
 
 Why presentation mode's text is capped on a phone (a student following the lecture on their own phone): 18 px
 tick labels and a 20 px title are sized for the back of a lecture hall (a 1280 px picture ≈ 4 m wide seen from
-≈ 15 m: 18 px ≈ 0.21°). A 390 px phone screen is ≈ 65 mm wide and held at ≈ 35 cm, where 14 px ≈ 0.38°, almost
-twice the angle; at the projector's sizes the 390 px plot kept a 36 px tall plot area and its title ran off
-the plot. So the phone keeps presentation mode's thick lines, large markers and colour-blind-safe colours, and
+≈ 15 m: 18 px ≈ 0.21°). A 390 px phone screen is ≈ 65 mm wide and held at ≈ 35 cm, where 14 px ≈ 0.38°,
+almost twice the angle; at the projector's sizes the 390 px plot kept a 36 px tall plot area and its title ran
+off the plot. So the phone keeps presentation mode's thick lines, large markers and colour-blind-safe colours, and
 draws text at 13–14 px, with a plot area at least ``PRESENT_PLOT_PX`` tall. These angles are the named
 assumption (a typical hall and phone), not a measurement.
 """
@@ -32,7 +33,7 @@ from .style import PRESENT
 PHONE_PRESENT = dataclasses.replace(PRESENT, font_px=14.0, title_px=13.0, legend_px=13.0, text_scale=1.1,
                                     min_text_px=12.0, plot_width_px=330.0)
 STRIP_TICK_PX = 12.5  # the phone layout's smallest tick label (panels/phone.py TICK_PX)
-STRIP_PX, STRIP_GAP_PX = 42, 8
+STRIP_PX, STRIP_GAP_PX = 45, 8
 TIME_MAIN_PX = 130  # the time history's z̄ plot above the strip on a phone (screen style: 110 px before)
 PRESENT_PLOT_PX = 150  # any plot's area in presentation mode on a phone (36 px for the time history before)
 
