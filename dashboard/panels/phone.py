@@ -13,16 +13,27 @@ viser's own elements, found by structure, not by its generated class names:
 * text readable at arm's length on a 390 px screen: the status block and the lines above and under the plots
   (``data-spurdyn-status`` / ``data-spurdyn-line``, set by panels/status.py and panels/plots.py) at
   ``TEXT_PX``, and a plot's tick labels at least ``TICK_PX`` (the screen style draws them at 8–11 px; CSS over
-  plotly's inline size, so only the sizes below it are named: presentation mode's 16–18 px stay). plotly places
-  the labels for its own size; 1–4 px more fits the margins it left (looked at 390×844). Not the time history's
-  contact strip (``y2tick``: three labels in a ~17 px strip overlap at any readable size; they stay as built);
+  plotly's inline size, so only the sizes below it are named). plotly places the labels for its own size; 1–4 px
+  more fits the margins it left (looked at 390×844);
 * a constant script opens each plot section once (viser starts them collapsed on a phone; the reader may close
-  one again).
+  one again);
+* the same script applies the changes a figure carries for a phone (``layout.meta.spurdynPhone``, built by
+  dashboard/figures/phone_fit.py: every client gets the same figure, so what a phone draws differently travels in
+  it): ``Plotly.relayout`` once per figure viser draws, then the plot's height and the contact strip's domains
+  from the plot area plotly measured. They are: the time history's contact strip 45 px tall with its three labels
+  (drive / free / back) at 12.5 px (13 px in presentation mode), the time axis under it, the z̄ plot ≥ 130 px
+  above (the strip was ~17 px with 8 px labels: three readable labels overlap in it); in presentation mode text
+  capped at 12–14 px and every plot area ≥ 150 px tall (its 16–20 px text, sized for the back of a lecture hall,
+  left the time history a 36 px plot area and cut its title at 390 px; a phone at 35 cm shows 14 px at about twice
+  the angle of 18 px projected: phone_fit.py's docstring). A phone turned to a window wider than ``PHONE_MAX_PX``
+  keeps a relayout until the next figure arrives.
 
-Constant code: nothing from a client goes into it. Assumption: viser 1.1.1's mobile DOM (the sheet is the
-``mantine-Paper-root`` whose child holds ``mantine-ScrollArea-root``; the plot sections are ``mantine-Tabs-root``
-elements in the sheet's column, each a ``role=button`` header with ``aria-expanded`` and a body); a browser test
-checks a plot is in the first screen.
+Constant code: nothing from a client goes into it (the figure's meta is built by the server: numbers and layout
+keys). Assumption: viser 1.1.1's mobile DOM (the sheet is the ``mantine-Paper-root`` whose child holds
+``mantine-ScrollArea-root``; the plot sections are ``mantine-Tabs-root`` elements in the sheet's column, each a
+``role=button`` header with ``aria-expanded`` and a body), and viser's plotly component drawing with
+``Plotly.react`` and a new layout object per draw (how the script tells a new figure from its own relayout);
+browser tests check a plot is in the first screen and the time history readable in both modes.
 """
 from __future__ import annotations
 
