@@ -192,8 +192,14 @@ def main() -> int:
     ap.add_argument("--lecture", action="store_true", help="the lecture-hall timings instead (lecture_timings.py)")
     ap.add_argument("--viewers", type=int, default=10, help="--lecture: viewers (1 browser + raw clients)")
     ap.add_argument("--torques", type=int, default=4, help="--lecture: torque steps per mode")
-    ap.add_argument("--modes", default="on,off", help="--lecture: animation modes to run, in order")
+    ap.add_argument("--modes", default=None, help="animation modes to run, in order (default: "
+                    f"{','.join(MODES)}; with --lecture: on,off)")
     args = ap.parse_args()
+    modes = [m.strip() for m in (args.modes or ("on,off" if args.lecture else ",".join(MODES))).split(",") if m.strip()]
+    allowed = ("on", "off") if args.lecture else MODES
+    if not modes or any(m not in allowed for m in modes):
+        ap.error(f"--modes: one or more of {', '.join(allowed)}, got {args.modes!r}")
+    args.modes = ",".join(modes)
     if args.lecture:
         return lecture(args)
     import asyncio
@@ -232,14 +238,17 @@ def main() -> int:
             animate = page.locator("label", has_text="Animate 3D").first
             cheap = page.locator("label", has_text=CHEAP_LABEL).first
             res["render"] = page.evaluate(RENDER_STATE)
-            for mode in MODES:
+            full_3d = False  # the "Cheap 3D" override switched off (on-full)
+            for mode in modes:
                 if mode == "on-full":  # the user's override: the software browser's full 3D (as before the mode)
                     if res["render"]["cheap"]:
                         cheap.click()
+                        full_3d = True
                     time.sleep(2.0)
                 if mode == "off":
-                    if res["render"]["cheap"]:
+                    if full_3d:
                         cheap.click()  # the cheap mode back on for the animation-off run (as a user would see it)
+                        full_3d = False
                     animate.click()
                     time.sleep(2.0)
                 loads.append(os.getloadavg()[0])
@@ -252,7 +261,8 @@ def main() -> int:
                 res[f"nplots_{mode}"] = page.evaluate("() => window.__nplots")
                 res[f"cpu_{mode}"] = cpu_percent(pids, args.idle_s)
                 log(f"animation {mode}: {stats(res[f'all_{mode}'])}")
-            animate.click()  # on again for the readers
+            if "off" in modes:
+                animate.click()  # on again for the readers
             res["mem"] = rss_mb(pids)
             ctx.close()
         time.sleep(2.0)
@@ -270,7 +280,7 @@ def main() -> int:
     r = res["render"]
     print(f"browser renderer: {r['renderer']}; cheap 3D mode {'on' if r['cheap'] else 'off'} "
           f"(set by the server from the page's report; dashboard/render_mode.py)")
-    for mode in MODES:
+    for mode in modes:
         print(f"animation {mode}: cheap 3D {'on' if res[f'render_{mode}']['cheap'] else 'off'}; 3D frames drawn "
               f"{res[f'drawn_{mode}']:.1f} /s")
         print(f"animation {mode}: release -> time-history redraw {stats(res[f'time_{mode}'])}")
@@ -279,13 +289,13 @@ def main() -> int:
         print(f"animation {mode}: page frame rate {res[f'fps_{mode}']:.0f} /s; server CPU, one idle browser "
               f"{res[f'cpu_{mode}']:.1f} % of one core; websocket {res[f'bytes_{mode}'] / 1e3:.0f} kB during the clicks")
     for key in ("time", "all"):
-        off = np.median(res[f"{key}_off"] or [np.nan])
-        for mode in ("on", "on-full"):
+        off = np.median(res.get(f"{key}_off") or [np.nan])
+        for mode in [m for m in ("on", "on-full") if m in modes]:
             on = np.median(res[f"{key}_{mode}"] or [np.nan])
             print(f"ratio animation {mode} / off, median release -> "
                   f"{'time history' if key == 'time' else 'every plot'}: {on / off:.2f}")
     print(f"baseline (same run): point solve of the same case in-process {base_ms:.1f} ms -> "
-          f"end-to-end (animation on) / solve = {np.median(res['time_on'] or [np.nan]) / base_ms:.1f}x")
+          f"end-to-end (animation on) / solve = {np.median(res.get('time_on') or [np.nan]) / base_ms:.1f}x")
     if res["readers"]:
         ns = sorted(res["readers"])
         line = ", ".join(f"{n}: {res['readers'][n]:.1f} %" for n in ns)
