@@ -55,6 +55,25 @@ def _tick_sizes(page):
     return page.evaluate(TICKS_JS)
 
 
+# Text a plot draws outside itself or over other text: its title and legend names past the plot's box (plotly
+# clips them there, "backward, no erro"), and legend entries overlapping each other
+CLIPPED_JS = """() => Array.from(document.querySelectorAll('.js-plotly-plot')).filter((p) => p.offsetParent !== null)
+    .flatMap((p) => { const b = p.getBoundingClientRect(), bad = [];
+      const title = (p.querySelector('.gtitle') || {}).textContent || '';
+      for (const t of p.querySelectorAll('.gtitle, .legendtext')) { const r = t.getBoundingClientRect();
+        // a text's box is its glyphs' advance: the ascent above a top-anchored title, and the last glyph's side
+        // bearing, may pass the edge by a few px with no ink beyond it (a clipped name is tens of px over)
+        if (r.width && (r.left < b.left - 1 || r.right > b.right + 5 || r.top < b.top - 3 || r.bottom > b.bottom + 1))
+          bad.push([title, 'outside', t.textContent]); }
+      const items = Array.from(p.querySelectorAll('.legend .traces')).map((t) => [t.getBoundingClientRect(),
+          t.textContent]);
+      for (let i = 0; i < items.length; i++) for (let j = i + 1; j < items.length; j++) {
+        const [a, x] = items[i], [c, y] = items[j];
+        if (a.left < c.right - 1 && c.left < a.right - 1 && a.top < c.bottom - 1 && c.top < a.bottom - 1)
+          bad.push([title, 'overlap', x + ' / ' + y]); }
+      return bad; })"""
+
+
 # The plots on screen (mounted and shown), as [left, top, right, bottom]
 BOXES_JS = """() => Array.from(document.querySelectorAll('.js-plotly-plot'))
     .filter((p) => p.offsetParent !== null).map((p) => { const r = p.getBoundingClientRect();
@@ -94,6 +113,7 @@ def test_presentation_mode_at_1280x720_and_larger_windows(pw):
                                    ".some((g) => g.textContent.startsWith(t.split('–')[0]))", arg=tab)
             for plot in _tick_sizes(page):
                 seen[plot["title"]] = plot["sizes"]
+            assert not page.evaluate(CLIPPED_JS), (tab, page.evaluate(CLIPPED_JS))  # titles and legends whole
         assert len(seen) == 5, list(seen)
         for title, sizes in seen.items():
             assert sizes, f"no tick labels in {title!r}"

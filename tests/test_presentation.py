@@ -118,3 +118,23 @@ def test_phone_caps_presentation_text_and_keeps_a_plot_area(figures, name):
     assert _phone(figures[name], PRESENT)["plot_px"] >= 150
     if name != "time":
         assert _phone(figures[name], SCREEN) == {}  # the screen style's plots as they are (CSS raises the ticks)
+
+
+def test_present_legends_flow_across_the_figure_and_long_titles_wrap(figures):
+    """Presentation mode: the diagrams' legend spans the figure with entries as wide as their names (the screen's
+    two fixed columns clipped "backward, no erro" at 1280x720), without the words the y axis says; a title too
+    long for the figure is on two lines with the top margin to hold them."""
+    from dashboard.figures.style import PRESENT, _wrap_title
+
+    af = figures["af"]
+    shown = PRESENT.apply(copy.deepcopy(af))
+    legend = shown.layout["legend"]
+    assert legend["xref"] == "container" and "entrywidth" not in legend
+    names = [t["name"] for t in shown.data if t.get("name")]
+    assert names and not any(n.endswith("(max, min)") for n in names), names
+    assert any(t["name"].endswith("(max, min)") for t in af.data)  # the figure as built keeps them
+    bif = PRESENT.apply(copy.deepcopy(figures["bif"]))
+    assert "<br>" in bif.layout["title"]["text"]
+    assert bif.layout["margin"]["t"] >= 3 * PRESENT.title_px
+    short = {"text": "Amplitude–frequency"}
+    assert _wrap_title(short, 20.0, 400.0) == 1 and short == {"text": "Amplitude–frequency"}

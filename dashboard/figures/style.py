@@ -30,7 +30,7 @@ class FigureStyle:
         marker_scale, min_marker_px: the same for marker sizes.
         margin_scale: plot margins grow with the text (the tick labels need the room).
         legend_below: the legend at the figure's foot instead of between title and plot; the bottom margin grows by
-            its rows in a plot ``plot_width_px`` wide (:meth:`legend_rows`).
+            its rows in a figure ``plot_width_px`` wide (the legend spans the figure) (:meth:`legend_rows`).
         colors: screen colour -> this style's colour (case-insensitive hex).
     """
 
@@ -66,14 +66,21 @@ class FigureStyle:
         if isinstance(lay.get("legend"), dict):
             _set(lay["legend"], "font", "size", self.legend_px)
             if self.legend_below:  # large legend rows would cover the title; at the foot they push the plot up
-                lay["legend"].update(orientation="h", yref="container", y=0.0, yanchor="bottom", x=0.0,
-                                     xanchor="left")
+                # across the whole figure, each entry as wide as its name: the screen's two columns of 0.46 of
+                # the plot's width (figures/sweep.py) hold ~14 characters at 16 px, and plotly clipped the rest
+                # ("backward, no erro" at 1280x720)
+                lay["legend"].update(orientation="h", yref="container", y=0.0, yanchor="bottom", xref="container",
+                                     x=0.0, xanchor="left")
+                lay["legend"].pop("entrywidth", None)
+                lay["legend"].pop("entrywidthmode", None)
+                _drop_axis_words(fig)
         margin = lay.get("margin")
         if isinstance(margin, dict):
             lay["margin"] = {k: round(v * self.margin_scale) if isinstance(v, (int, float)) else v
                              for k, v in margin.items()}
             if self.legend_below:
-                lay["margin"]["t"] = round(2.0 * self.title_px)  # the title only
+                lines = _wrap_title(lay.get("title"), self.title_px, self.plot_width_px)
+                lay["margin"]["t"] = round((2.0 + 1.25 * (lines - 1)) * self.title_px)  # the title only
                 # plotly's automargin (set on the axes below) makes the room for ticks and axis titles; a
                 # legend placed on the container is not counted, so its rows are added here
                 lay["margin"]["b"] = 8 + round(self.legend_rows(fig) * 1.7 * self.legend_px)
@@ -104,7 +111,7 @@ class FigureStyle:
         return fig
 
     def legend_rows(self, fig) -> int:
-        """Rows the horizontal legend takes in a plot ``plot_width_px`` wide. Assumption: a legend entry is its
+        """Rows the horizontal legend takes in a figure ``plot_width_px`` wide. Assumption: a legend entry is its
         symbol (40 px) plus 0.5 em per character of its name (Arial's mean advance)."""
         if fig.layout.get("showlegend") is False:
             return 0
@@ -157,6 +164,47 @@ class FigureStyle:
                 marker["line"]["width"] = min(marker["line"]["width"], 2.0)  # an outline, not a blob
 
 
+TITLE_EM = 0.45  # a title character's mean advance (Inter), in em
+
+
+def _wrap_title(title, title_px: float, width_px: float) -> int:
+    """Break a title too long for a figure ``width_px`` wide onto two lines, before its last ": " or " (" part
+    that fits (else its last space); plotly draws a title on one line and clips it ("Bifurcation diagram
+    (Poincaré points, by regim" at 1280x720). Returns the lines. Assumption: 0.45 em a character (the time
+    history's 50-character title is 447 px wide at 20 px)."""
+    text = title.get("text") if isinstance(title, dict) else None
+    if not isinstance(text, str) or "<br>" in text or TITLE_EM * title_px * len(text) <= width_px:
+        return 1 if not (isinstance(text, str) and "<br>" in text) else text.count("<br>") + 1
+    fits = int(width_px / (TITLE_EM * title_px))
+    head = text[:fits]
+    cut = max(head.rfind(": ") + 1, head.rfind(" ("))
+    if cut <= 0:
+        cut = head.rfind(" ")
+    if cut <= 0:
+        return 1
+    title["text"] = text[:cut].rstrip() + "<br>" + text[cut:].lstrip()
+    # plotly puts the extra line above a top-anchored title's first: the pad brings it back into the figure
+    title["pad"] = dict(t=round(1.25 * title_px))
+    return 2
+
+
+MAX_MIN = " (max, min)"  # figures/sweep.py's amplitude–frequency names: "forward (max, min)"
+
+
+def _drop_axis_words(fig) -> None:
+    """Legend names without the words the y axis's title already says (" (max, min)" under "max, min of x̄"): at
+    the large size the legend holds two or three names a row instead of one."""
+    axis = fig.layout.get("yaxis")
+    title = axis.get("title") if isinstance(axis, dict) else None
+    text = title.get("text", "") if isinstance(title, dict) else str(title or "")
+    if "max, min" not in text:
+        return
+    for trace in fig.data:
+        name = trace.get("name")
+        if isinstance(name, str) and name.endswith(MAX_MIN):
+            trace["name"] = name[:-len(MAX_MIN)]
+
+
 def _set(d: dict, key: str, sub: str, value) -> None:
     inner = d.get(key)
     if not isinstance(inner, dict):
@@ -187,6 +235,9 @@ _PRESENT_COLORS = {
 
 PRESENT = FigureStyle("present", font_px=18.0, title_px=20.0, legend_px=16.0, text_scale=1.64, min_text_px=16.0,
                       line_scale=1.8, min_line_px=2.5, marker_scale=1.6, min_marker_px=7.0, margin_scale=1.3,
-                      grid_color="#cccccc", legend_below=True, colors=_PRESENT_COLORS)
+                      grid_color="#cccccc", legend_below=True, plot_width_px=400.0, colors=_PRESENT_COLORS)
 
 STYLES = {s.name: s for s in (SCREEN, PRESENT)}
+# presentation mode's point plots (time history, phase portrait, spectrum) are in the wider left panel: at
+# 1280x720 474 px docked against the diagrams' 434 (dashboard/presentation.py): a figure 449 px wide
+WIDE_PLOT_PX = 450.0

@@ -7,11 +7,12 @@ viser 1.1.1 forwards no plotly click events to Python, so a speed is chosen in t
 from __future__ import annotations
 
 import copy
+import dataclasses
 
 from .. import contact_view, overlays
 from .. import figures as F
 from ..figures.phone_fit import with_phone
-from ..figures.style import SCREEN
+from ..figures.style import SCREEN, WIDE_PLOT_PX
 from ..plain_text import plain_html
 from .pointer import PointerControls
 from .section import SectionControls
@@ -165,7 +166,10 @@ class PlotsPanel:
             overlays.pointer_on_diagram(fig, self.pointing, self.pointer.lo, self.pointer.hi)
         built = fig
         if not self.style.is_screen:  # the style changes traces too: a deep copy (the layout is a copy when pointed)
-            fig = self.style.apply(copy.deepcopy(fig))
+            style = self.style
+            if handle is self.time or handle is self.phase or handle is self.spectrum:  # the wider panel
+                style = dataclasses.replace(style, plot_width_px=max(style.plot_width_px, WIDE_PLOT_PX))
+            fig = style.apply(copy.deepcopy(fig))
         handle.figure = with_phone(fig, built, self.style)  # what a phone changes, applied there (panels/phone.py)
 
     def point_at(self, speed: float | None) -> None:
