@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 from solver.validation import InputError, in_range
 
+from . import plotly_bundle
 from .case_library import CaseLibrary
 from .panels.controls import ControlsPanel
 from .panels.exports import ExportsPanel, ExportSnapshot, send_export
@@ -92,6 +93,7 @@ class Session:
         self._warmup: WarmupStatus | None = None  # the countdown while the solver compiles (inbox thread)
         self.lanes: Lanes = lanes_factory(lambda ev: self.inbox.post(self.results.on_point_event, ev),
                                           lambda ev: self.inbox.post(self.results.on_sweep_event, ev))
+        plotly_bundle.install(gui)  # before any plot: the page runs plotly.js's cartesian bundle, not the full one
         gui.add_markdown("**spurdyn** · spur gear pair with backlash, mesh stiffness and profile errors "
                          "(Bonori & Pellicano 2007)")
         add_page_fixes(gui)
