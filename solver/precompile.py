@@ -32,18 +32,24 @@ def warm_kernels() -> None:
     """Compile (or load from numba's cache) every kernel signature the dashboard and the CLI's simulate/sweep use,
     on a small model: the exact-switching and the smoothed integrator, the sweep kernel, and the long-period path
     of the full error spectrum."""
+    from .integrator import period_map
     from .model import Model
     from .simulate import simulate
     from .sweep import sweep
 
     m = Model(damping_ratio=0.05, load=0.2, stiffness=((0.1, 0.0),), error=((0.01, 0.0),), backside_phase=1.0)
     simulate(m, 1.0)
+    # the period map called from Python (runner.advance with a run-time grid index and tangent flag): the sweeps'
+    # validity check (solver/analysis/validity.py) and the dashboard's dense section; missed here, the first
+    # start compiled it (~10 s of CPU in a solver process while the page waited for its first plot)
+    period_map(m, 1.0, (0.6, 0.0), n_periods=1, with_jacobian=False)
     simulate(m.replace(smoothing=50.0), 1.0)
     sweep(m, [0.8, 1.0], "forward", progress=lambda d, t: None, should_stop=lambda: False)
     # the full error spectrum repeats over many mesh cycles (the hunting cycle): solver/hunting.py's kernels
     # (N_e >= hunting.LONG_PERIOD mesh periods and more than 32 harmonics take that path)
     hunting = m.replace(error=tuple((0.004 / (1 + k), 0.3 * k) for k in range(1, 41)), error_period_mesh_cycles=64)
     simulate(hunting, 1.0)
+    period_map(hunting, 1.0, (0.6, 0.0), n_periods=1, with_jacobian=False)
     # one speed a kernel call: the lead-in between calls (runner.lead_after, called from Python) is compiled too
     sweep(hunting, [0.8, 1.0], "forward", progress=lambda d, t: None, should_stop=lambda: False, chunk=1)
 
