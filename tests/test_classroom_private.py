@@ -47,7 +47,14 @@ async def _sweeps(c, index: int, t_end: float, points: int) -> list[float]:
     return took
 
 
-def run_private(n_clients: int, seconds: float, points: int = 400, workers: int = 1) -> dict:
+# Speeds a sweep: the queue is under test, not the solver. Each speed now costs ~5 ms in the dashboard's sweep
+# (the chaos class iterates it; the preset's error table excites the whole hunting cycle), so 400 points (1600
+# speed solves with both directions and the reference) took 7-13 s a sweep: 10 clients got one sweep each in
+# 90 s and the last one served waited past the 120 s a sweep is given (CI at 7d07f30). 24 points are ~0.5 s.
+SWEEP_POINTS = 24
+
+
+def run_private(n_clients: int, seconds: float, points: int = SWEEP_POINTS, workers: int = 1) -> dict:
     server = bench_load.Server("--no-animation", "--mode", "private", "--workers", str(workers))
     loop = vc.Loop()
     try:
@@ -96,7 +103,7 @@ def _check(res):
 @pytest.mark.timeout(400)
 def test_private_mode_fair_share_small():
     COMPUTE.clear()
-    _check(run_private(4, 25.0, points=300))
+    _check(run_private(4, 25.0))
 
 
 @pytest.mark.slow
