@@ -74,6 +74,32 @@ CLIPPED_JS = """() => Array.from(document.querySelectorAll('.js-plotly-plot')).f
       return bad; })"""
 
 
+# The time history's y-axis title against its contact strip (boxes as [left, top, right, bottom]): the title of
+# the z̄ plot above the strip, the strip's plot area and its three tick labels; null without a shown time history
+STRIP_JS = """() => { const p = Array.from(document.querySelectorAll('.js-plotly-plot')).find((e) =>
+        e.offsetParent !== null && (e.querySelector('.gtitle')?.textContent || '').startsWith('Time history'));
+    const strip = p && p.querySelector('.nsewdrag[data-subplot="xy2"]');
+    if (!strip) return null;
+    const box = (e) => { const r = e.getBoundingClientRect(); return [r.left, r.top, r.right, r.bottom]; };
+    const title = p.querySelector('.g-ytitle text');
+    return { title: title ? box(title) : null, text: title ? title.textContent : '', strip: box(strip),
+             labels: Array.from(p.querySelectorAll('g.y2tick text')).map(box) }; }"""
+
+
+def _title_clear_of_strip(page, where) -> dict:
+    """The z̄ plot's y-axis title ends above the contact strip (plotly centres it on its own domain, so a title
+    longer than that plot is tall ran down beside the strip and over its 'drive' label: presentation mode at
+    1280x720) and crosses none of the strip's tick labels. Returns the boxes (px)."""
+    th = page.evaluate(STRIP_JS)
+    assert th is not None and th["title"] is not None and len(th["labels"]) == 3, (where, th)
+
+    def cross(a, b):
+        return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+    assert th["title"][3] <= th["strip"][1], (where, "title runs beside the strip", th)
+    assert not [b for b in th["labels"] + [th["strip"]] if cross(th["title"], b)], (where, th)
+    return th
+
+
 # The plots on screen (mounted and shown), as [left, top, right, bottom]
 BOXES_JS = """() => Array.from(document.querySelectorAll('.js-plotly-plot'))
     .filter((p) => p.offsetParent !== null).map((p) => { const r = p.getBoundingClientRect();
@@ -120,6 +146,9 @@ def test_presentation_mode_at_1280x720_and_larger_windows(pw):
             assert min(sizes) >= 16, (title, sizes)
         # the speed picker and the pointer under the diagram, two plots and the gears, without scrolling
         small = _layout_checks(page, 1280, 720)
+        th = _title_clear_of_strip(page, "1280x720")
+        print(f"1280x720 presentation: y title {th['text']!r} {th['title']}, strip {th['strip']}, "
+              f"strip labels {th['labels']}")
         page.screenshot(path=str(Path(tempfile.gettempdir()) / "spurdyn-present-1280x720.png"))
         # any plot expands to fill the window, with the same large fonts
         for tab in ("Time history", "Amplitude–frequency"):
@@ -147,6 +176,7 @@ def test_presentation_mode_at_1280x720_and_larger_windows(pw):
         for width, height in ((1600, 1000), (1920, 1080)):
             big = pw(server.url, width=width, height=height)
             boxes = _layout_checks(big, width, height)
+            _title_clear_of_strip(big, f"{width}x{height}")
             for b, s in zip(sorted(boxes), sorted(small)):  # the point plot (left), then the diagram
                 assert b[2] - b[0] > 1.15 * (s[2] - s[0]), (width, boxes, small)
             assert min(min(p["sizes"]) for p in _tick_sizes(big) if p["sizes"]) >= 16
@@ -156,6 +186,12 @@ def test_presentation_mode_at_1280x720_and_larger_windows(pw):
         input_of(page, "Presentation mode").click()
         page.wait_for_function("() => parseFloat(getComputedStyle(document.querySelector("
                                "'.js-plotly-plot .xtick text')).fontSize) < 16", timeout=30_000)
+        # the screen style in a window opened now (the mode is shared): its full y title fits above the strip
+        screen = pw(server.url, width=1600, height=1000)
+        screen.wait_for_function(f"() => ({STRIP_JS})()?.text.startsWith('z̄ = ')", timeout=30_000)
+        screen.wait_for_timeout(1000)
+        _title_clear_of_strip(screen, "1600x1000 screen")
+        screen.context.close()
         assert not server.log_errors()
     finally:
         server.stop()
@@ -306,6 +342,7 @@ def _phone_time_history(page) -> dict:
     assert th["main_h"] >= 120, th
     left, _, right, _ = th["plot"]
     assert left <= th["title"][0] and th["title"][2] <= right + 0.5, th  # the title whole
+    _title_clear_of_strip(page, "phone")
     return {"main_px": round(th["main_h"]), "strip_label_px": labels[0]["px"],
             "label_gap_px": round(min(b["box"][1] - a["box"][3] for a, b in zip(labels, labels[1:])), 1),
             "ticks_px": [min(th["ticks"]), max(th["ticks"])]}

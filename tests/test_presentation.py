@@ -138,3 +138,23 @@ def test_present_legends_flow_across_the_figure_and_long_titles_wrap(figures):
     assert bif.layout["margin"]["t"] >= 3 * PRESENT.title_px
     short = {"text": "Amplitude–frequency"}
     assert _wrap_title(short, 20.0, 400.0) == 1 and short == {"text": "Amplitude–frequency"}
+
+
+def test_present_time_history_has_a_y_title_short_enough_for_the_plot_above_the_strip(figures):
+    """At 1.6x the definition "z̄ = (x − e)/(2b)" (145 px at 18 px) was longer than the z̄ plot above the contact
+    strip is tall (88 px at 1280x720) and ran down beside the strip (tests/test_lecture_browser.py measures it): the
+    large styles show the short form, still with its symbol and unit; the screen keeps the definition."""
+    from dashboard.figures.phone_fit import PHONE_PRESENT
+
+    built = figures["time"]
+    full = built.layout["yaxis"]["title"]["text"]
+    assert full == "z̄ = (x − e)/(2b)"
+    for style in (PRESENT, PHONE_PRESENT):
+        short = style.apply(copy.deepcopy(built)).layout["yaxis"]["title"]["text"]
+        assert short.startswith("z̄") and "2b" in short and len(short) <= len(full) // 2 + 1, short
+    assert built.layout["yaxis"]["title"]["text"] == full  # the figure as built keeps it, for the screen
+    assert "yaxis.title.text" not in _phone(built, PRESENT)["relayout"]  # a phone shows the same short form
+    for name in ("phase", "spectrum"):  # figures without a short form keep their titles
+        fig = figures[name]
+        assert (PRESENT.apply(copy.deepcopy(fig)).layout["yaxis"]["title"]["text"]
+                == fig.layout["yaxis"]["title"]["text"])

@@ -8,6 +8,7 @@ import numpy as np
 
 from .base import (BACK, FORWARD, FREE, Fig, empty, MAX_LINE_POINTS, MAX_MARKERS, mesh_cycles, minmax_downsample,
                    period_text, plotly_plain, _layout, _range, _scatter)
+from .style import SHORT_TITLES
 
 
 def not_data(resp, title: str):
@@ -76,6 +77,10 @@ def time_history(resp, *, show_x: bool = False, show_error: bool = True, show_co
             xaxis="t / T<sub>mesh</sub> (mesh cycles)", yaxis="z̄ = (x − e)/(2b)")
     fig.update_layout(yaxis=dict(range=_range(np.concatenate(shown), include=(0.5,)),
                                  domain=[0.2, 1.0] if strip else [0.0, 1.0]))
+    # for large text (presentation mode): the definition is 145 px long at 18 px, the z̄ plot 88 px tall at
+    # 1280x720, and plotly centres an axis title on its plot without wrapping it, so the title ran down beside the
+    # contact strip and over its "drive"; the short form keeps the symbol and the unit (the legend defines z̄)
+    fig.update_layout(meta={SHORT_TITLES: {"yaxis": "z̄ (× 2b)"}})
     fig.add_annotation(text="dead zone ±½: no contact inside", x=0.01, xref="paper", y=-0.5, yref="y",
                        xanchor="left", yanchor="bottom", showarrow=False, font=dict(size=9, color="#5d6b7c"))
     return fig

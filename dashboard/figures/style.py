@@ -88,6 +88,10 @@ class FigureStyle:
         for key, axis in lay.items():
             if (key.startswith("xaxis") or key.startswith("yaxis")) and isinstance(axis, dict):
                 self._axis(axis)
+        meta = lay.get("meta")
+        for key, text in ((meta.get(SHORT_TITLES) if isinstance(meta, dict) else None) or {}).items():
+            if isinstance(lay.get(key), dict) and isinstance(lay[key].get("title"), dict):
+                lay[key]["title"]["text"] = text
         strip = lay.get("yaxis2")
         if isinstance(strip, dict) and strip.get("domain") and isinstance(lay.get("yaxis"), dict):
             # the contact strip's three tick labels need three text rows at the large size
@@ -163,6 +167,10 @@ class FigureStyle:
                 self._line(marker["line"], keep_zero=True)
                 marker["line"]["width"] = min(marker["line"]["width"], 2.0)  # an outline, not a blob
 
+
+# layout.meta[SHORT_TITLES]: axis key -> a shorter title the builder gives for a style's large text (an axis title
+# is centred on its axis and never wrapped: at 1.6x a long one runs past a short plot); the screen keeps the full one
+SHORT_TITLES = "spurdynShortTitles"
 
 TITLE_EM = 0.45  # a title character's mean advance (Inter), in em
 
