@@ -136,9 +136,11 @@ class Presentation:
         else:
             main.dock_left()
             main.set_width(layout.left_px)
-            point.dock_right()
+            # the point plots join the diagrams' column (split above them), no new column: docked to the right
+            # edge first, they made a second right column that the diagrams then left, and the region came back
+            # at viser's 300 px default instead of 470 (the client sizes the region per panel, in its own order)
+            point.dock_above(sweeps)
             point.set_width(layout.right_px)
-            sweeps.dock_below(point)
 
     def snap_back(self) -> None:
         """A refused click (a viewer): the box shows the current mode again."""

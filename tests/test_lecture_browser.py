@@ -86,6 +86,12 @@ STRIP_JS = """() => { const p = Array.from(document.querySelectorAll('.js-plotly
              labels: Array.from(p.querySelectorAll('g.y2tick text')).map(box) }; }"""
 
 
+# the visible plots' widths in px, left to right (a hidden tab's plot has no offsetParent)
+PLOT_WIDTHS_JS = """() => Array.from(document.querySelectorAll('.js-plotly-plot')).filter((p) => p.offsetParent)
+    .map((p) => p.getBoundingClientRect()).sort((a, b) => a.left - b.left || a.top - b.top)
+    .map((r) => Math.round(r.width))"""
+
+
 def _title_clear_of_strip(page, where) -> dict:
     """The z̄ plot's y-axis title ends above the contact strip (plotly centres it on its own domain, so a title
     longer than that plot is tall ran down beside the strip and over its 'drive' label: presentation mode at
@@ -186,6 +192,15 @@ def test_presentation_mode_at_1280x720_and_larger_windows(pw):
         input_of(page, "Presentation mode").click()
         page.wait_for_function("() => parseFloat(getComputedStyle(document.querySelector("
                                "'.js-plotly-plot .xtick text')).fontSize) < 16", timeout=30_000)
+        # ... and the screen layout: the toggled page's plots as wide as a page opened in the screen mode at the
+        # same size (the right column came back at viser's 300 px default instead of 470 px: 280 px plots)
+        page.wait_for_timeout(1500)
+        toggled = page.evaluate(PLOT_WIDTHS_JS)
+        opened = pw(server.url, width=1280, height=720)
+        opened.wait_for_timeout(1500)
+        assert toggled and all(abs(a - b) <= 2 for a, b in zip(toggled, opened.evaluate(PLOT_WIDTHS_JS))), \
+            (toggled, opened.evaluate(PLOT_WIDTHS_JS))
+        opened.context.close()
         # the screen style in a window opened now (the mode is shared): its full y title fits above the strip
         screen = pw(server.url, width=1600, height=1000)
         screen.wait_for_function(f"() => ({STRIP_JS})()?.text.startsWith('z̄ = ')", timeout=30_000)
