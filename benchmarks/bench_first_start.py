@@ -8,7 +8,8 @@
    repeated: this venv is used (assumption: the installed packages do not change the start-up time).
 3. First start: ``run_dashboard.py`` from the clone (animation on, the default); headless Chromium opens the page
    as soon as the server prints its address; timed from the server's launch to the first time-history line drawn
-   (what a user sees after ``make dashboard``), and split at the printed address.
+   (what a user sees after ``make dashboard``), and split at the printed address. The page logs its status line
+   itself (STATUS_LOG), in both starts alike.
 4. Warm start: the same again (the second start of the same clone), and the ratio first / warm.
 With ``--cold``: also a start from a second clone with no install step (an empty numba cache), as before this
 change, showing what the page says while it compiles.
@@ -28,6 +29,19 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from browser_pages import open_page  # noqa: E402  (Chromium's path, flags and a fresh profile)
 PLOT = ".js-plotly-plot .scatterlayer path.js-line"
+# What the page says while the solver gets ready, logged by the page itself 4 times a second from the status
+# panel's text (textContent: no layout forced). Python polling it once a second, as this bench did before, saw the
+# first plot up to a second late and made the first start look slower than the warm one.
+STATUS_LOG = """(() => { window.__spurdynStatusLog = []; let last = null;
+    const scan = () => {
+        const head = Array.from(document.querySelectorAll('b')).find((b) => b.textContent === 'Status:');
+        const line = head ? Array.from(head.parentElement.childNodes).map((n) => n.textContent.trim())
+            .filter((x) => x).join(' | ') : (document.body && document.body.textContent.includes('Status') ?
+            '(the GUI is on screen)' : null);
+        if (line !== null && line !== last) { window.__spurdynStatusLog.push([Date.now(), line]); last = line; }
+        const plot = document.querySelector('%s');
+        if (!plot || (plot.getAttribute('d') || '').length <= 100) setTimeout(scan, 250); };
+    scan(); })()""" % PLOT
 
 
 def clone(dest: Path) -> Path:
@@ -52,7 +66,7 @@ def start(p, root: Path, *, watch_status: bool = False) -> dict:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     env = dict(os.environ, NUMBA_CACHE_DIR=str(root / ".numba_cache"), PYTHONUNBUFFERED="1")
-    t0 = time.monotonic()
+    t0, t0_wall = time.monotonic(), time.time()
     proc = subprocess.Popen([sys.executable, str(root / "run_dashboard.py"), "--port", str(port)], cwd=root,
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     out = {}
@@ -61,21 +75,15 @@ def start(p, root: Path, *, watch_status: bool = False) -> dict:
             pass
         out["address_s"] = time.monotonic() - t0
         ctx, page = open_page(p, None, width=1600, height=900)
+        if watch_status:  # the page logs what it says; the plot wait below is the same as the warm start's
+            page.add_init_script(STATUS_LOG)
         page.goto(f"http://127.0.0.1:{port}/")
-        seen = []
-        if watch_status:  # what the page says while the solver gets ready, once a second
-            page.wait_for_function("() => document.body.innerText.includes('Status')", timeout=300_000)
-            seen.append((time.monotonic() - t0, "(the GUI is on screen)"))
-            while not page.evaluate(f"() => (document.querySelector('{PLOT}')?.getAttribute('d') || '').length > 100"):
-                text = page.evaluate("() => document.body.innerText")
-                line = " | ".join(ln for ln in text.splitlines() if ln.startswith("Status:") or "solver" in ln)
-                if line and (not seen or seen[-1][1] != line):
-                    seen.append((time.monotonic() - t0, line))
-                time.sleep(1.0)
         page.wait_for_function(f"() => (document.querySelector('{PLOT}')?.getAttribute('d') || '').length > 100",
                                timeout=600_000)
         out["first_plot_s"] = time.monotonic() - t0
-        out["status"] = seen
+        # the page's times are the wall clock's (same machine): performance.now()'s origin is not the goto call
+        out["status"] = [(ms / 1000.0 - t0_wall, line) for ms, line in
+                         (page.evaluate("() => window.__spurdynStatusLog || []") if watch_status else [])]
         ctx.close()
     finally:
         proc.terminate()
@@ -97,7 +105,7 @@ def main() -> int:
     with sync_playwright() as p:
         first = start(p, root, watch_status=True)
         loads.append(os.getloadavg()[0])
-        warm = start(p, root)
+        warm = start(p, root, watch_status=True)  # the same page-side log, so both starts pay for it
         loads.append(os.getloadavg()[0])
         cold = start(p, clone(tmp / "cold"), watch_status=True) if args.cold else None
         loads.append(os.getloadavg()[0])
