@@ -101,21 +101,28 @@ class Fig:
 
 
 def minmax_downsample(x: np.ndarray, y: np.ndarray, max_points: int = MAX_LINE_POINTS):
-    """Keep at most ``max_points`` samples of a line, keeping each bucket's min and max (peaks survive)."""
+    """Keep at most ``max_points`` samples of a line, keeping each bucket's min and max (peaks survive).
+
+    Vectorised over the buckets (a Python loop of argmin/argmax per bucket took 3-4 ms a line, on the time
+    history's way to the browser after every slider move): the buckets, of equal length or one more, are rows of
+    an index matrix whose short rows repeat their last index, which leaves each row's first min and max as they
+    were."""
     x, y = np.asarray(x), np.asarray(y)
     n = len(y)
     if n <= max_points:
         return x, y
     buckets = max_points // 2
     edges = np.linspace(0, n, buckets + 1).astype(int)
-    idx = []
-    for a, b in zip(edges[:-1], edges[1:]):
-        if b <= a:
-            continue
-        seg = y[a:b]
-        i, j = a + int(np.argmin(seg)), a + int(np.argmax(seg))
-        idx.extend(sorted({i, j}))
-    idx = np.asarray(idx)
+    if buckets < 1:
+        return x[:0], y[:0]
+    start, stop = edges[:-1], edges[1:]  # every bucket holds >= 2 samples: n > max_points >= 2 * buckets
+    rows = np.minimum(start[:, None] + np.arange(int((stop - start).max()))[None, :], (stop - 1)[:, None])
+    seg = y[rows]
+    i = start + np.argmin(seg, axis=1)
+    j = start + np.argmax(seg, axis=1)
+    pair = np.stack([np.minimum(i, j), np.maximum(i, j)], axis=1)
+    keep = np.stack([np.ones(buckets, bool), i != j], axis=1)  # one sample where the min is the max
+    idx = pair[keep]
     return x[idx], y[idx]
 
 
