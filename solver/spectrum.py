@@ -7,7 +7,18 @@ before windowing and reported at frequency 0.
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
+
+
+@lru_cache(maxsize=8)
+def _hann(n: int) -> tuple[np.ndarray, float]:
+    """The periodic Hann window of n samples and its sum, read-only: a hunting-cycle record has ~10⁵ samples and
+    np.hanning's cosines took ~6 ms of each simulation of a new realisation (same length every time)."""
+    w = np.hanning(n + 1)[:-1]  # periodic Hann: exact for a whole number of periods
+    w.flags.writeable = False
+    return w, float(w.sum())
 
 
 def amplitude_spectrum(signal, samples_per_mesh_period: int) -> tuple[np.ndarray, np.ndarray]:
@@ -22,9 +33,9 @@ def amplitude_spectrum(signal, samples_per_mesh_period: int) -> tuple[np.ndarray
         raise ValueError("signal must be a 1-D array of at least 2 samples")
     n = y.size
     mean = float(y.mean())
-    w = np.hanning(n + 1)[:-1]  # periodic Hann: exact for a whole number of periods
+    w, w_sum = _hann(n)
     spec = np.fft.rfft((y - mean) * w)
-    amp = 2.0 * np.abs(spec) / w.sum()
+    amp = 2.0 * np.abs(spec) / w_sum
     amp[0] = abs(mean)
     freq = np.fft.rfftfreq(n, d=1.0 / samples_per_mesh_period)
     return freq, amp
