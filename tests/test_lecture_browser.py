@@ -36,11 +36,14 @@ def pw():
     with sync_api.sync_playwright() as p:
         ctxs = []
 
-        def open_page(url, width=1280, height=720, cameras=None, **kw):
+        def open_page(url, width=1280, height=720, cameras=None, init_script=None, **kw):
             def listen(page):  # (time.time(), position) of each camera message the page sends
-                page.on("websocket", lambda ws: ws.on("framesent", lambda data: camera_sent(cameras, data)))
+                if cameras is not None:
+                    page.on("websocket", lambda ws: ws.on("framesent", lambda data: camera_sent(cameras, data)))
+                if init_script is not None:
+                    page.add_init_script(init_script)
             ctx, page = open_browser_page(p, url, width=width, height=height, timeout_ms=120_000, prefix="spurdyn-lec-",
-                                          before_goto=listen if cameras is not None else None, **kw)
+                                          before_goto=listen, **kw)
             ctxs.append(ctx)
             page.wait_for_function("() => document.body.textContent.includes('sweep done')", timeout=240_000)
             page.wait_for_function(f"() => (document.querySelector('{PLOT_PATH}')?.getAttribute('d') || '')"
@@ -376,5 +379,166 @@ def test_phone_layout_in_presentation_mode_keeps_the_time_history_readable(pw):
         assert canvas["height"] >= 200  # the 3D view still below
         print(f"phone 390x844 presentation mode: time history {th}")
         page.screenshot(path=str(Path(tempfile.gettempdir()) / "spurdyn-phone-present-390x844.png"))
+    finally:
+        server.stop()
+
+
+# Every plotly draw of each plot, counted from the page's first frame: plotly.js (run by viser with new Function)
+# sets window.Plotly, the trap wraps its react to listen to each plot's plotly_afterplot (emitted after every
+# draw: react, relayout; not for plotly's own automargin redraws). Each plot: its title, how many times something
+# called Plotly.react on it (viser: a new figure or a new width) and how many times it was drawn.
+PHONE_DRAWS_JS = """(() => { let P; const plots = window.__spurdynDraws = [];
+    const title = (gd) => String(gd.layout?.title?.text ?? gd.layout?.title ?? '');
+    Object.defineProperty(window, 'Plotly', { configurable: true, get: () => P, set: (v) => { P = v;
+        const react = v.react;
+        v.react = function (gd) { const out = react.apply(this, arguments);
+            if (!gd.__drawCount && gd.on) { const c = gd.__drawCount = { gd, reacts: 0, draws: 0 }; plots.push(c);
+                gd.on('plotly_afterplot', () => { c.draws++; }); }
+            if (gd.__drawCount) gd.__drawCount.reacts++;
+            return out; }; } }); })()"""
+DRAW_COUNTS_JS = """() => window.__spurdynDraws.filter((c) => c.gd.isConnected).map((c) => ({
+    title: (c.gd.layout?.title?.text || '').slice(0, 24), reacts: c.reacts, draws: c.draws }))"""
+
+
+def _draws(page, before=None) -> dict:
+    """{title: (reacts, draws)} since ``before`` (an earlier result), the plots with any."""
+    out = {}
+    for c in page.evaluate(DRAW_COUNTS_JS):
+        r, d = c["reacts"], c["draws"]
+        if before and c["title"] in before:
+            r, d = r - before[c["title"]][0], d - before[c["title"]][1]
+        if r or d:
+            out[c["title"]] = (r, d)
+    return out
+
+
+def _change_speed(page) -> None:
+    """The speed changed from a desktop-sized page of the same browser (the phone is view-only)."""
+    desk = page.context.new_page()
+    try:
+        desk.set_viewport_size({"width": 1280, "height": 800})
+        desk.goto(page.url)
+        desk.wait_for_function(f"() => (document.querySelector('{PLOT_PATH}')?.getAttribute('d') || '').length > 100")
+        track = input_of(desk, "Speed Ω")
+        track.scroll_into_view_if_needed()
+        box = track.bounding_box()
+        desk.mouse.click(box["x"] + 0.7 * box["width"], box["y"] + box["height"] / 2)
+        page.wait_for_function("() => Array.from(document.querySelectorAll('.js-plotly-plot')).some((p) =>"
+                               " /^Time history at Ω = /.test(p.layout?.title?.text || '')"
+                               " && !p.layout.title.text.startsWith('Time history at Ω = 1.000'))", timeout=60_000)
+    finally:
+        desk.close()
+
+
+@pytest.mark.timeout(400)
+@pytest.mark.parametrize("present", [False, True], ids=["screen", "present"])
+def test_phone_draws_each_figure_once_per_update(pw, present):
+    """On a phone each figure viser draws is drawn once: the phone's changes (phone_fit.py) go into viser's own
+    Plotly.react, not into relayouts after it (a redraw each, 2-3 draws a figure on a slow phone CPU)."""
+    server = bench_load.Server("--no-animation", *(["--present"] if present else []))
+    try:
+        page = pw(server.url, width=390, height=844, is_mobile=True, has_touch=True, init_script=PHONE_DRAWS_JS)
+        _phone_time_history(page)
+        first = _draws(page)
+        _change_speed(page)
+        page.wait_for_timeout(2000)  # the new figures drawn (and any relayout after them)
+        changed = _draws(page, first)
+        print(f"phone 390x844 {'present' if present else 'screen'} (Plotly.react calls, draws) per plot: "
+              f"first load {first}, speed change {changed}")
+        assert first and all(d == r for r, d in first.values()), first
+        assert any(k.startswith("Time history") for k in changed), changed  # the new figure arrived
+        assert all(d == r for r, d in changed.values()), changed
+        _phone_time_history(page)  # and still fitted
+    finally:
+        server.stop()
+
+
+# The status block and the page's width on a phone: the block's text shown whole (no scroll inside it, none
+# sideways), the page not wider than the window
+PHONE_FIT_JS = """() => { const s = document.querySelector('[data-spurdyn-status]'), r = s.getBoundingClientRect();
+    const area = s.closest('.mantine-ScrollArea-viewport');
+    return { page: [document.documentElement.scrollWidth, innerWidth], box: [r.left, r.right],
+             status: [s.scrollWidth, s.clientWidth, s.scrollHeight, s.clientHeight],
+             sheet: area ? [area.scrollWidth, area.clientWidth] : null }; }"""
+
+
+@pytest.mark.timeout(400)
+def test_phone_status_fits_without_a_scroll(pw):
+    server = bench_load.Server("--no-animation")
+    try:
+        page = pw(server.url, width=390, height=844, is_mobile=True, has_touch=True)
+        fit = page.evaluate(PHONE_FIT_JS)
+        print(f"phone 390x844 status: {fit}")
+        assert fit["page"][0] <= fit["page"][1], fit  # no horizontal overflow
+        assert fit["sheet"] and fit["sheet"][0] <= fit["sheet"][1], fit
+        assert 0 <= fit["box"][0] and fit["box"][1] <= 390, fit
+        sw, cw, sh, ch = fit["status"]
+        assert sw <= cw and sh <= ch + 1, fit  # the text whole: nothing to scroll to, sideways or down
+    finally:
+        server.stop()
+
+
+# The phone's changes as drawn, per shown plot: size, the contact strip, the time axis' anchor, text sizes; and
+# whether viser has drawn it at its box's width yet
+PLOT_STATE_JS = """() => Object.fromEntries(Array.from(document.querySelectorAll('.js-plotly-plot'))
+    .filter((p) => p.getBoundingClientRect().height > 0 && p._fullLayout).map((p) => { const f = p._fullLayout;
+        const box = p.parentElement.getBoundingClientRect().width;  // viser draws a plot as wide as its Paper
+        return [(p.layout.title?.text || '').slice(0, 12), { w: Math.round(f.width), h: Math.round(f.height),
+            strip: f.yaxis2 ? [f.yaxis2.domain[1].toFixed(3), f.yaxis2.tickfont.size] : null,
+            anchor: f.xaxis.anchor, ticks: f.xaxis.tickfont.size, title: f.title.font.size,
+            sized: Math.abs(f.width - box) <= 1 }]; }))"""
+
+
+def _plot_state(page) -> dict:
+    """The shown plots' state once it holds still: every plot drawn at its width, two reads a second apart equal
+    (a window's new size redraws each plot a few times, later on a loaded machine)."""
+    last = None
+    for _ in range(60):
+        page.wait_for_timeout(1000)
+        state = page.evaluate(PLOT_STATE_JS)
+        if state and state == last and all(v["sized"] for v in state.values()):
+            return state
+        last = state
+    raise AssertionError(f"the plots did not settle: {last}")
+
+
+# Every plot 340 px wide at any window size: a resize that leaves a plot's width as it was, so viser (which draws a
+# plot again for a new width, and mounts its panel anew across its own breakpoint, 576 px) does not redraw it; only
+# the page script can apply or undo the phone's changes. 590 -> 610 px crosses the phone's breakpoint (600 px) only.
+FIXED_WIDTH_CSS = ".mantine-Paper-root:has(> .js-plotly-plot){width:340px!important}"
+
+
+@pytest.mark.timeout(500)
+@pytest.mark.parametrize("present, css, narrow, wide", [
+    (False, None, (390, 844), (844, 390)), (True, None, (390, 844), (844, 390)),
+    (False, FIXED_WIDTH_CSS, (390, 844), (844, 390)), (False, FIXED_WIDTH_CSS, (590, 844), (610, 844))],
+    ids=["screen", "present", "screen-same-width", "screen-same-width-590-610"])
+def test_phone_fit_follows_a_rotation(pw, present, css, narrow, wide):
+    """A phone turned 390x844 -> 844x390 draws its plots as a page opened at 844x390 does (the phone's changes
+    undone), and turned back as a page opened at 390x844, without a new figure from the server."""
+    server = bench_load.Server("--no-animation", *(["--present"] if present else []))
+    size = lambda wh: {"width": wh[0], "height": wh[1]}  # noqa: E731
+    try:
+        page = pw(server.url, width=narrow[0], height=narrow[1], is_mobile=True, has_touch=True)
+        if css:
+            page.add_style_tag(content=css)
+        _phone_time_history(page)
+        phone = _plot_state(page)
+        other = page.context.new_page()
+        other.set_viewport_size(size(wide))
+        other.goto(server.url)
+        other.wait_for_function(f"() => (document.querySelector('{PLOT_PATH}')?.getAttribute('d') || '').length > 100")
+        if css:
+            other.add_style_tag(content=css)
+        reference = _plot_state(other)
+        other.close()
+        page.set_viewport_size(size(wide))
+        turned = _plot_state(page)
+        page.set_viewport_size(size(narrow))
+        back = _plot_state(page)
+        print(f"rotation {narrow} -> {wide} ({'present' if present else 'screen'}{', same width' if css else ''}): "
+              f"phone {phone}, a page opened at {wide}: {reference}, turned {turned}, back {back}")
+        assert turned == reference
+        assert back == phone
     finally:
         server.stop()

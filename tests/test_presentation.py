@@ -120,6 +120,28 @@ def test_phone_caps_presentation_text_and_keeps_a_plot_area(figures, name):
         assert _phone(figures[name], SCREEN) == {}  # the screen style's plots as they are (CSS raises the ticks)
 
 
+def test_phone_script_runs_before_the_first_plot():
+    """On viser the phone's script goes out as a message (run as it arrives, before any plot is drawn: it wraps
+    Plotly.react), and stays in the page's HTML too (a no-op there once it has run)."""
+    from dashboard.panels import phone
+
+    class Gui:
+        def __init__(self):
+            self.sent, self.html = [], []
+            self._websock_interface = self
+
+        def queue_message(self, m):
+            self.sent.append(m)
+
+        def add_html(self, content):
+            self.html.append(content)
+
+    gui = Gui()
+    phone.add_phone_layout(gui)
+    assert [m.source for m in gui.sent] == [phone._JS]
+    assert phone._CSS in gui.html[0] and "onerror=" in gui.html[0]
+
+
 def test_present_legends_flow_across_the_figure_and_long_titles_wrap(figures):
     """Presentation mode: the diagrams' legend spans the figure with entries as wide as their names (the screen's
     two fixed columns clipped "backward, no erro" at 1280x720), without the words the y axis says; a title too

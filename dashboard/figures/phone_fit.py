@@ -1,6 +1,7 @@
 """What a phone changes in a figure (a window at most ``panels.phone.PHONE_MAX_PX`` wide): every client gets the
 same figure, so the changes travel in it, in ``layout.meta.spurdynPhone``, and the phone layout's constant script
-(dashboard/panels/phone.py) applies them with ``Plotly.relayout`` on a phone only. Desktop windows ignore them.
+(dashboard/panels/phone.py) draws them into viser's ``Plotly.react`` on a phone only (``relayout``'s dotted keys set
+on a copy of the layout). Desktop windows ignore them.
 
 ``meta.spurdynPhone`` holds server-built numbers and layout keys only (nothing from a client):
 
