@@ -32,26 +32,35 @@ SEEN_JS = """(el) => { const r = el.getBoundingClientRect();
 
 
 @pytest.fixture(scope="module")
-def pw():
+def _playwright():
     with sync_api.sync_playwright() as p:
-        ctxs = []
+        yield p
 
-        def open_page(url, width=1280, height=720, cameras=None, init_script=None, **kw):
-            def listen(page):  # (time.time(), position) of each camera message the page sends
-                if cameras is not None:
-                    page.on("websocket", lambda ws: ws.on("framesent", lambda data: camera_sent(cameras, data)))
-                if init_script is not None:
-                    page.add_init_script(init_script)
-            ctx, page = open_browser_page(p, url, width=width, height=height, timeout_ms=120_000, prefix="spurdyn-lec-",
-                                          before_goto=listen, **kw)
-            ctxs.append(ctx)
-            page.wait_for_function("() => document.body.textContent.includes('sweep done')", timeout=240_000)
-            page.wait_for_function(f"() => (document.querySelector('{PLOT_PATH}')?.getAttribute('d') || '')"
-                                   ".length > 100")
-            return page
-        yield open_page
-        for ctx in ctxs:
-            ctx.close()
+
+@pytest.fixture
+def pw(_playwright):
+    """open_page(url, ...) -> page; the test's browsers close when it ends (kept to the module's end, a stopped
+    server's pages went on rendering and reconnecting: 11 Chromium processes at ~15 % of a core each by the
+    rotation checks, which then timed out)."""
+    p = _playwright
+    ctxs = []
+
+    def open_page(url, width=1280, height=720, cameras=None, init_script=None, **kw):
+        def listen(page):  # (time.time(), position) of each camera message the page sends
+            if cameras is not None:
+                page.on("websocket", lambda ws: ws.on("framesent", lambda data: camera_sent(cameras, data)))
+            if init_script is not None:
+                page.add_init_script(init_script)
+        ctx, page = open_browser_page(p, url, width=width, height=height, timeout_ms=120_000, prefix="spurdyn-lec-",
+                                      before_goto=listen, **kw)
+        ctxs.append(ctx)
+        page.wait_for_function("() => document.body.textContent.includes('sweep done')", timeout=240_000)
+        page.wait_for_function(f"() => (document.querySelector('{PLOT_PATH}')?.getAttribute('d') || '')"
+                               ".length > 100")
+        return page
+    yield open_page
+    for ctx in ctxs:
+        ctx.close()  # a no-op for one the test closed itself
 
 
 def _tick_sizes(page):
