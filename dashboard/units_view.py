@@ -12,6 +12,8 @@ import math
 
 import numpy as np
 
+from .figures.base import scale_path
+
 GHOST = "#8c8c8c"
 
 
@@ -42,7 +44,11 @@ def scale_axes(fig, *, x=None, y=None):
             if _on(tr.get(f"{axis}axis"), axis) and axis in tr:
                 tr[axis] = _scaled(tr[axis], factor)
         for sh in out.layout.get("shapes", []):
-            if sh.get(f"{axis}ref", axis) == axis:
+            if sh.get(f"{axis}ref", axis) != axis:
+                continue
+            if sh.get("type") == "path":  # its coordinates are in the path string
+                sh["path"] = scale_path(sh["path"], **{f"f{axis}": factor})
+            else:
                 for k in (f"{axis}0", f"{axis}1"):
                     sh[k] = _scaled(sh.get(k), factor)
         for an in out.layout.get("annotations", []):

@@ -1,10 +1,11 @@
 """The point-solve views tell the truth: contact on z̄ = x̄ − ē, a smooth orbit, an honest spectrum axis, the
-point solve on the diagrams and coexisting orbits named (issue 12, items 2, 3, 9)."""
+point solve on the diagrams and coexisting orbits named."""
 import numpy as np
 import pytest
 
 from dashboard import attractors, contact_view as CV, figures as F, overlays
 from dashboard.case_library import CaseLibrary
+from dashboard.figures.base import path_spans
 from dashboard.jobs import PointRequest, SweepRequest, point, sweep
 
 
@@ -31,12 +32,13 @@ def test_the_time_history_plots_z_and_shades_contact_loss_as_the_solver_counts_i
     z = np.asarray(at_1.z)[keep]
     assert np.asarray(fig.data[0]["y"], float).min() == pytest.approx(z.min(), rel=1e-6)
     lost = [s for s in fig.layout["shapes"] if s.get("name") == "contact lost"]
-    assert lost, "the contact-loss intervals are shaded"
-    shaded = sum(s["x1"] - s["x0"] for s in lost) / (t[-1] - t[0])
+    assert len(lost) == 1, "the contact-loss intervals are shaded, as one shape"
+    spans = path_spans(lost[0]["path"])
+    shaded = sum(b - a for a, b in spans) / (t[-1] - t[0])
     assert shaded == pytest.approx(at_1.contact_fraction[1], abs=0.005)
     # the edges sit where z̄ crosses ½ (contact is decided on z̄, not on x̄)
-    for s in lost[:5]:
-        for edge in (s["x0"], s["x1"]):
+    for a, b in spans[:5]:
+        for edge in (a, b):
             if t[0] < edge < t[-1]:
                 assert np.interp(edge, t, z) == pytest.approx(0.5, abs=2e-3)
     # ē thin and solid (not dashes); x̄ only on request; the strip under the plot

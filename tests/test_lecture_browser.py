@@ -107,14 +107,17 @@ PLOT_WIDTHS_JS = """() => Array.from(document.querySelectorAll('.js-plotly-plot'
 def _title_clear_of_strip(page, where) -> dict:
     """The z̄ plot's y-axis title ends above the contact strip (plotly centres it on its own domain, so a title
     longer than that plot is tall ran down beside the strip and over its 'drive' label: presentation mode at
-    1280x720) and crosses none of the strip's tick labels. Returns the boxes (px)."""
+    1280x720) and crosses none of the strip's tick labels; no two of those labels overlap (presentation mode's
+    three 18 px labels did by 6 px at 1280x720: it names two). Returns the boxes (px)."""
     th = page.evaluate(STRIP_JS)
-    assert th is not None and th["title"] is not None and len(th["labels"]) == 3, (where, th)
+    assert th is not None and th["title"] is not None and len(th["labels"]) in (2, 3), (where, th)
 
     def cross(a, b):
         return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
     assert th["title"][3] <= th["strip"][1], (where, "title runs beside the strip", th)
     assert not [b for b in th["labels"] + [th["strip"]] if cross(th["title"], b)], (where, th)
+    labels = sorted(th["labels"], key=lambda b: b[1])
+    assert all(a[3] <= b[1] + 0.5 for a, b in zip(labels, labels[1:])), (where, "strip labels overlap", th)
     return th
 
 

@@ -108,6 +108,18 @@ def test_phone_gives_the_contact_strip_room_for_readable_labels(figures, style):
     assert meta["plot_px"] >= meta["strip_px"] + meta["gap_px"] + 120  # the z̄ plot keeps at least 120 px
 
 
+def test_present_contact_strip_names_the_levels_its_height_holds(figures):
+    """Three 18 px labels need a 48 px strip (31 px at 1280x720): presentation mode names drive and back; the
+    phone's 45 px strip with 13 px labels gets all three back."""
+    strip = json.loads(PRESENT.apply(copy.deepcopy(figures["time"])).to_json())["layout"]["yaxis2"]
+    assert dict(zip(strip["tickvals"], strip["ticktext"])) == {-1: "back", 1: "drive"}
+    level_px = 31 / (strip["range"][1] - strip["range"][0])  # the 31 px strip at 1280x720
+    assert 2 * level_px >= strip["tickfont"]["size"] + 1 > 1 * level_px  # two levels apart fit, one would not
+    assert figures["time"].layout["yaxis2"]["ticktext"] == ["back", "free", "drive"]  # the screen keeps three
+    relayout = _phone(figures["time"], PRESENT)["relayout"]
+    assert relayout["yaxis2.ticktext"] == ["back", "free", "drive"] and relayout["yaxis2.tickvals"] == [-1, 0, 1]
+
+
 @pytest.mark.parametrize("name", ["time", "phase", "spectrum", "af", "bif"])
 def test_phone_caps_presentation_text_and_keeps_a_plot_area(figures, name):
     relayout = _phone(figures[name], PRESENT)["relayout"]

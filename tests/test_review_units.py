@@ -7,7 +7,7 @@ import pytest
 
 from dashboard import units_view
 from dashboard.baseline import Snapshot, Variants, comparison_rows, difference_pct
-from dashboard.figures.base import Fig
+from dashboard.figures.base import Fig, path_spans, scale_path
 from dashboard.gear_data import BY_KEY, case_from_form, form_key_of, form_values, geometry_checks
 from presets import preset_names
 from solver import units
@@ -70,6 +70,21 @@ def test_units_conversion_matches_solver_units_and_leaves_other_axes():
     f_m = float(units.mesh_frequency_hz(1.3, scale))
     np.testing.assert_allclose(t.data[0]["x"], np.array([0.5, 1.0, 2.0]) * 1e3 / f_m)
     assert units_view.to_physical("af", fig, None, 1.0) is fig  # a dimensionless model: as it is
+
+
+def test_shaded_spans_convert_on_the_time_axis_only():
+    """The time history's contact spans are one path shape (x in mesh cycles, y over the paper): in ms, its x
+    scales and its paper y stays."""
+    from dashboard.jobs import PointRequest, point
+
+    scale = point(PointRequest(load_case("cnh-28-43"), 1.0)).scale
+    fig = Fig().spans([(1.0, 1.25), (2.5, 3.0e-5 + 3.0)], color="#abcdef", name="contact lost")
+    assert path_spans(fig.layout["shapes"][0]["path"]) == [(1.0, 1.25), (2.5, 3.00003)]
+    out = units_view.to_physical("time", fig, scale, 1.3)
+    ms = 1e3 / float(units.mesh_frequency_hz(1.3, scale))
+    np.testing.assert_allclose(path_spans(out.layout["shapes"][0]["path"]), [(ms, 1.25 * ms), (2.5 * ms, 3.00003 * ms)])
+    assert scale_path("M1.0,0L2.0,0L2.0,1L1.0,1Z", 10.0) == "M10.0,0.0L20.0,0.0L20.0,1.0L10.0,1.0Z"
+    assert Fig().spans([], color="#abcdef", name="none").layout["shapes"] == []
 
 
 def test_ghost_and_names_are_inert_text():

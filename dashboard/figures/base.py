@@ -14,6 +14,7 @@ import base64
 import copy
 import json
 import math
+import re
 
 import numpy as np
 
@@ -51,6 +52,9 @@ def _merge(dst: dict, src: dict) -> dict:
             dst[k] = v
     return dst
 
+# the time history's contact strip: its levels (the solver's contact record: +1 drive flank, 0 free, -1 back flank)
+STRIP_LEVELS = {-1: "back", 0: "free", 1: "drive"}
+
 
 class Fig:
     """A plotly figure as plain data: ``data`` (list of trace dicts) and ``layout`` (dict)."""
@@ -87,6 +91,15 @@ class Fig:
                                       "line": {"color": color, "dash": dash, "width": width}})
         return self
 
+    def spans(self, spans, *, color: str, name: str, opacity: float = 0.16) -> "Fig":
+        """Time spans [(x0, x1)] shaded over the plot's height, below the traces, as ONE path shape (a rect
+        each cost plotly a shape to draw on every redraw: 31 rects took 5 ms of a 20 ms Plotly.react)."""
+        if spans:
+            self.layout["shapes"].append({"type": "path", "xref": "x", "yref": "paper", "path": spans_path(spans),
+                                          "fillcolor": color, "opacity": opacity, "line": {"width": 0},
+                                          "layer": "below", "name": name})
+        return self
+
     def to_dict(self) -> dict:
         return {"data": self.data, "layout": self.layout}
 
@@ -98,6 +111,25 @@ class Fig:
         import plotly.graph_objects as go
 
         return go.Figure(self.to_dict())
+
+
+def spans_path(spans) -> str:
+    """An SVG path of one rectangle per span, x in data units, y over the paper (0..1)."""
+    return "".join(f"M{a!r},0L{b!r},0L{b!r},1L{a!r},1Z" for a, b in ((float(a), float(b)) for a, b in spans))
+
+
+_PAIR = re.compile(r"([MLZ]?)(-?[0-9.]+(?:e[-+]?[0-9]+)?),(-?[0-9.]+(?:e[-+]?[0-9]+)?)")
+
+
+def path_spans(path: str) -> list[tuple[float, float]]:
+    """The spans of a :func:`spans_path` path (tests, unit conversion)."""
+    xs = [float(m.group(2)) for m in _PAIR.finditer(path)]
+    return [(xs[i], xs[i + 1]) for i in range(0, len(xs), 4)]
+
+
+def scale_path(path: str, fx: float = 1.0, fy: float = 1.0) -> str:
+    """A straight-line path (M/L/Z with x,y pairs) with its x and y scaled."""
+    return _PAIR.sub(lambda m: f"{m.group(1)}{float(m.group(2)) * fx!r},{float(m.group(3)) * fy!r}", path)
 
 
 def minmax_downsample(x: np.ndarray, y: np.ndarray, max_points: int = MAX_LINE_POINTS):

@@ -29,10 +29,12 @@ from __future__ import annotations
 import copy
 import dataclasses
 
+from .base import STRIP_LEVELS
 from .style import PRESENT
 
 PHONE_PRESENT = dataclasses.replace(PRESENT, font_px=14.0, title_px=13.0, legend_px=13.0, text_scale=1.1,
-                                    min_text_px=12.0, plot_width_px=330.0)
+                                    min_text_px=12.0, plot_width_px=330.0,
+                                    strip_levels=tuple(STRIP_LEVELS))  # 13 px labels: the 45 px strip holds three
 STRIP_TICK_PX = 12.5  # the phone layout's smallest tick label (panels/phone.py TICK_PX)
 STRIP_PX, STRIP_GAP_PX = 45, 8
 TIME_MAIN_PX = 130  # the time history's z̄ plot above the strip on a phone (screen style: 110 px before)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from .base import (BACK, FORWARD, FREE, Fig, empty, MAX_LINE_POINTS, MAX_MARKERS, mesh_cycles, minmax_downsample,
-                   period_text, plotly_plain, _layout, _range, _scatter)
+                   period_text, plotly_plain, STRIP_LEVELS, _layout, _range, _scatter)
 from .style import SHORT_TITLES
 
 
@@ -46,10 +46,7 @@ def time_history(resp, *, show_x: bool = False, show_error: bool = True, show_co
         fig.line(y)
     strip = show_contact and len(c) > 0
     for state, color, name in ((CV.FREE, FREE, "contact lost"), (CV.BACK, BACK, "backside impact")):
-        for a, b in CV.intervals(t, z, c, state):
-            fig.layout["shapes"].append({"type": "rect", "xref": "x", "yref": "paper", "x0": a, "x1": b, "y0": 0,
-                                         "y1": 1, "fillcolor": color, "opacity": 0.16, "line": {"width": 0},
-                                         "layer": "below", "name": name})
+        fig.spans(CV.intervals(t, z, c, state), color=color, name=name)
     ts, zs = minmax_downsample(t, z)
     hover = "t = %{x:.2f} T<sub>mesh</sub><br>"
     fig.add_trace(_scatter(ts, zs, mode="lines", name="z̄ = x̄ − ē (contact variable)",
@@ -70,8 +67,8 @@ def time_history(resp, *, show_x: bool = False, show_error: bool = True, show_co
         fig.add_trace(_scatter(tc, cs, mode="lines", name="contact state", yaxis="y2", showlegend=False,
                                line=dict(color="#444", width=1, shape="hv"),
                                hovertemplate="t = %{x:.2f} T<sub>mesh</sub><br>contact %{y}<extra></extra>"))
-        fig.update_layout(yaxis2=dict(domain=[0.0, 0.13], range=[-1.4, 1.4], tickvals=[-1, 0, 1],
-                                      ticktext=["back", "free", "drive"], showgrid=False, zeroline=False,
+        fig.update_layout(yaxis2=dict(domain=[0.0, 0.13], range=[-1.4, 1.4], tickvals=list(STRIP_LEVELS),
+                                      ticktext=list(STRIP_LEVELS.values()), showgrid=False, zeroline=False,
                                       tickfont=dict(size=8), fixedrange=True))
     _layout(fig, title=f"Time history at Ω = {float(resp.speed):.3f}: {period_text(resp)}",
             xaxis="t / T<sub>mesh</sub> (mesh cycles)", yaxis="z̄ = (x − e)/(2b)")

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .base import STRIP_LEVELS
+
 # Okabe–Ito (without its yellow #F0E442)
 OI_BLACK, OI_ORANGE, OI_SKY, OI_GREEN = "#000000", "#E69F00", "#56B4E9", "#009E73"
 OI_BLUE, OI_VERMILLION, OI_PURPLE = "#0072B2", "#D55E00", "#CC79A7"
@@ -32,6 +34,10 @@ class FigureStyle:
         legend_below: the legend at the figure's foot instead of between title and plot; the bottom margin grows by
             its rows in a figure ``plot_width_px`` wide (the legend spans the figure) (:meth:`legend_rows`).
         colors: screen colour -> this style's colour (case-insensitive hex).
+        strip_levels: the time history's contact-strip levels that get a tick label (+1 drive, 0 free, -1 back).
+            Three 18 px labels on the strip's range of 2.8 levels need a strip of 2.8 x 17 = 48 px; it is 31 px
+            at 1280x720 and their boxes overlapped by 6 px, so presentation mode names drive and back only, and
+            the level between them is free flight (what the orange shading above marks).
     """
 
     name: str
@@ -49,6 +55,7 @@ class FigureStyle:
     legend_below: bool = False
     plot_width_px: float = 440.0
     colors: dict = field(default_factory=dict)
+    strip_levels: tuple = tuple(STRIP_LEVELS)
 
     @property
     def is_screen(self) -> bool:
@@ -94,9 +101,12 @@ class FigureStyle:
                 lay[key]["title"]["text"] = text
         strip = lay.get("yaxis2")
         if isinstance(strip, dict) and strip.get("domain") and isinstance(lay.get("yaxis"), dict):
-            # the contact strip's three tick labels need three text rows at the large size
+            # the contact strip's tick labels need text rows at the large size
             strip["domain"] = [0.0, 0.25]
             lay["yaxis"]["domain"] = [0.31, 1.0]
+            if strip.get("ticktext") == list(STRIP_LEVELS.values()):
+                levels = list(self.strip_levels)
+                strip.update(tickvals=levels, ticktext=[STRIP_LEVELS[v] for v in levels])
             if isinstance(lay.get("xaxis"), dict):  # the time axis under the strip: its large labels clear it
                 lay["xaxis"]["anchor"] = "y2"
         for ann in lay.get("annotations", []):
@@ -243,7 +253,8 @@ _PRESENT_COLORS = {
 
 PRESENT = FigureStyle("present", font_px=18.0, title_px=20.0, legend_px=16.0, text_scale=1.64, min_text_px=16.0,
                       line_scale=1.8, min_line_px=2.5, marker_scale=1.6, min_marker_px=7.0, margin_scale=1.3,
-                      grid_color="#cccccc", legend_below=True, plot_width_px=400.0, colors=_PRESENT_COLORS)
+                      grid_color="#cccccc", legend_below=True, plot_width_px=400.0, colors=_PRESENT_COLORS,
+                      strip_levels=(-1, 1))
 
 STYLES = {s.name: s for s in (SCREEN, PRESENT)}
 # presentation mode's point plots (time history, phase portrait, spectrum) are in the wider left panel: at
