@@ -312,7 +312,16 @@ PHONE_TEXT_JS = """() => { const shown = (e) => e.getBoundingClientRect().height
              status: Array.from(document.querySelectorAll('[data-spurdyn-status], [data-spurdyn-status] *'))
                  .filter(shown).map(px),
              status_top: document.querySelector('[data-spurdyn-status]')?.getBoundingClientRect().top ?? -1,
-             lines: Array.from(document.querySelectorAll('[data-spurdyn-line]')).filter(shown).map(px) }; }"""
+             lines: Array.from(document.querySelectorAll('[data-spurdyn-line]')).filter(shown).map(px),
+             // the line under the time history (the first line after the first plot), its text's box, and the
+             // sheet's foot: the line whole on the first screen, in from the edge
+             under: (() => { const p = plots[0]; if (!p) return null;
+                 const l = Array.from(document.querySelectorAll('[data-spurdyn-line]')).filter(shown).find((e) =>
+                     e.getBoundingClientRect().top >= p.getBoundingClientRect().bottom - 1);
+                 if (!l) return null; const r = document.createRange(); r.selectNodeContents(l);
+                 const t = r.getBoundingClientRect();
+                 const sheet = l.closest('.mantine-Paper-root').getBoundingClientRect();
+                 return { text: [t.left, t.top, t.right, t.bottom], sheet_bottom: sheet.bottom }; })() }; }"""
 
 
 @pytest.mark.timeout(400)
@@ -334,6 +343,8 @@ def test_phone_layout_shows_a_plot_in_the_first_screen_readably(pw):
         assert text["ticks"] and min(text["ticks"]) >= 12, text
         assert text["status"] and min(text["status"]) >= 13 and 0 <= text["status_top"] < 844 * 0.62, text
         assert text["lines"] and min(text["lines"]) >= 13, text
+        under = text["under"]  # the period and contact-loss line: whole on the first screen, in from the edge
+        assert under and under["text"][3] <= under["sheet_bottom"] and under["text"][0] >= 6, text
         strip = _phone_time_history(page)
         print(f"phone 390x844: ticks {min(text['ticks'])}-{max(text['ticks'])} px, status {min(text['status'])} px, "
               f"lines {min(text['lines'])} px, time history {strip}")

@@ -51,7 +51,10 @@ import html
 from .status import HEIGHT_EM as STATUS_EM
 
 PHONE_MAX_PX = 600
-SHEET_VH = 64  # at 62, the status shown whole (5 lines of 1.45 em) put the time history's foot 8 px under it
+# at 62, the status shown whole (5 lines of 1.45 em) put the time history's foot 8 px under it; at 64 the line
+# under the time history (two lines at 14 px, to 568 px at 390x844) was cut by the sheet's foot at 540 px
+SHEET_VH = 69
+LINE_INSET_PX = 9
 TEXT_PX, TICK_PX = 14, 12.5
 _SMALL_FONTS = ", ".join(f'[style*="font-size: {n}"]' for n in (7, 8, 9, 10, 11))  # 7…11.x px (not 1x px)
 
@@ -71,6 +74,8 @@ _CSS = (
     # in the controls' block: the status only
     f"div:has(> div > [data-spurdyn-status]) > *:not(:has(> [data-spurdyn-status])){{display:none!important}}"
     f"[data-spurdyn-status], [data-spurdyn-line]{{font-size:{TEXT_PX}px!important}}"
+    # the lines over and under the plots in from the screen's edge as the status block is (they sat at x = 0)
+    f"[data-spurdyn-line]{{padding:0 {LINE_INSET_PX}px!important;box-sizing:border-box}}"
     # the status block as tall as its text (at 14 px its four lines wrap to five or more on 390 px: the desktop's
     # fixed height cut them to a scroll inside); a long word (a file name) breaks rather than widening the page
     f"[data-spurdyn-status]{{height:auto!important;min-height:{STATUS_EM}em;overflow:visible!important;"
