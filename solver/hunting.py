@@ -45,9 +45,9 @@ LEAD_MARGIN = 1e-3  # the lead-in damps an O(1) start to this fraction of tol (l
 @njit(**JIT)
 def prepare_long(par, ipar, kd, kb, G, g0, g1, s2, s1):
     """Tables of a long forcing period from speed-independent ones (integrator.base_for: ē'' = s2·G, G step-major
-    as step_major makes it; ē = g0, ē' = s1·g1; s2 = Ω², as switching.coarse_offset assumes): A (3, N(m+1), 4) as
-    prepare_from; B (3, N·N_e, 2) the coarse offsets of drive contact only (B[2]); E (N·N_e, 2) = (ē, ē') on the
-    coarse grid;
+    as coefficients.second_derivative_step_major makes it; ē = g0, ē' = s1·g1; s2 = Ω², as switching.coarse_offset
+    assumes): A (3, N(m+1), 4) as prepare_from; B (3, N·N_e, 2) the coarse offsets of drive contact only (B[2]);
+    E (N·N_e, 2) = (ē, ē') on the coarse grid;
     W (3, N·m, 6) the sub-step offset weights (rk4._weights); F (3, N(2m+2), 2) the factors b_κ and C of every
     regime's coarse offsets (switching.coarse_offset)."""
     c, load, h, psi = par[0], par[1], par[3], par[5]
@@ -111,20 +111,6 @@ def prepare_long(par, ipar, kd, kb, G, g0, g1, s2, s1):
     B = np.empty((3, nf, 2))  # rows of regimes 0 and 1 (backside, free flight) are not filled: see F
     _drive_offsets(B, F, G, n, m, ne, s2)
     return A, B, E, W, F
-
-
-@njit(**JIT)
-def step_major(g2, nf, m):
-    """The ē'' samples g2 of a long forcing period (2m per coarse step, in time order) regrouped by their place in
-    the step: G[j·nf + k] = g2[2km + j], j = 0…2m (a step's last sample is the next one's first, stored twice).
-    The drive offsets (_drive_offsets) then read the j-th samples of a mesh period's N steps as one contiguous
-    row, a loop that vectorises; per realisation, not per speed."""
-    w = 2 * m + 1
-    G = np.empty(w * nf)
-    for k in range(nf):  # g2 read once, in order (j outer read it w times at a stride of 2m: 2.3x slower)
-        for j in range(w):
-            G[j * nf + k] = g2[2 * k * m + j]
-    return G
 
 
 @njit(**JIT)

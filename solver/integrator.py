@@ -23,9 +23,11 @@ import math
 
 import numpy as np
 
-from .coefficients import coefs_at, error_at, regime_of, second_derivative_samples  # noqa: F401  (re-exported: the kernels' public names)
+# noqa F401: re-exported, the kernels' public names
+from .coefficients import (coefs_at, error_at, regime_of, second_derivative_samples,  # noqa: F401
+                           second_derivative_step_major)
 from .jit import HOT, JIT  # noqa: F401
-from .hunting import LONG_PERIOD, prepare_long, step_major
+from .hunting import LONG_PERIOD, prepare_long
 from .rk4 import affine_onfly, base_tables, prepare, prepare_from, rk4_affine  # noqa: F401
 from .smooth import step_smooth  # noqa: F401
 from .switching import step_exact  # noqa: F401
@@ -62,7 +64,8 @@ def base_for(model, n: int, packed, step_samples: bool = False) -> tuple:
     every harmonic is independent of Ω. et: the error's node table for off-grid values (coefficients.error_interp),
     d^k ē/du^k for k = 0…4 on the coarse grid of a long forcing period (u in coarse steps), else one row (none).
     g2 is in time order (2m·N·N_e + 1 samples); with step_samples (the tables of a long forcing period,
-    hunting.prepare_long) it is step-major instead (hunting.step_major: (2m + 1)·N·N_e samples)."""
+    hunting.prepare_long) it is step-major instead (coefficients.second_derivative_step_major: (2m + 1)·N·N_e
+    samples)."""
     par, ipar, ka, kp, ea, ep = packed
     m, ne = int(ipar[2]), int(ipar[1])
     key = (model, n, m, step_samples)
@@ -80,9 +83,10 @@ def base_for(model, n: int, packed, step_samples: bool = False) -> tuple:
         # by its quintic Hermite interpolation (~1e-9 of ē'', as error_interp off the grid), ē and ē' at the nodes
         et = error_nodes(ea, ep, nf)
         per_rad = n / (2.0 * np.pi)
-        g2 = second_derivative_samples(et, 2 * m) * per_rad ** 2
         if step_samples:
-            g2 = step_major(g2, nf, m)
+            g2 = second_derivative_step_major(et, m, per_rad ** 2)
+        else:
+            g2 = second_derivative_samples(et, 2 * m) * per_rad ** 2
         g0, g1 = et[:-1, 0].copy(), et[:-1, 1] * per_rad
     else:
         w = np.arange(1, ea.size + 1) / ne

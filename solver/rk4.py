@@ -189,8 +189,8 @@ def sub_offset(rr, kf, i, B, lz, par, ipar):
 
     From B's sub-step rows when it has them (prepare_from); tables of a long forcing period keep coarse rows only
     (prepare_long) and the offset is W·(f0, f½, f1) from lz = (W, G, κ_d, κ_b, et, F), G the ē'' samples by their
-    place in the step (hunting.step_major): the same products in the same order as prepare_from, so both give the
-    same bits."""
+    place in the step (coefficients.second_derivative_step_major): the same products in the same order as
+    prepare_from, so both give the same bits."""
     n, ne, m = ipar[0], ipar[1], ipar[2]
     nf = n * ne
     if B.shape[1] > nf:

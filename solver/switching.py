@@ -80,8 +80,8 @@ def _hermite_root(p0, m0, p1, m1, zb, hi):
 def coarse_offset(r, kf, F, G, n, m, nf, s2):
     """Offset (b_z, b_v) of coarse step kf in regime r − 1 from the factors F of a long forcing period
     (hunting.prepare_long: b_κ in rows 0…N−1, then C_j row by row) and the speed-independent ē'' samples G (ē'' =
-    s2·G; G[j·nf + k] is sample j of step k, hunting.step_major): b = b_κ − s2·Σ_j C_j·G_j over the step's 2m + 1
-    samples."""
+    s2·G; G[j·nf + k] is sample j of step k, coefficients.second_derivative_step_major): b = b_κ − s2·Σ_j C_j·G_j
+    over the step's 2m + 1 samples."""
     kk = kf % n
     q = n + kk * (2 * m + 1)
     sz, sv = 0.0, 0.0

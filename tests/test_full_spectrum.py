@@ -60,7 +60,7 @@ def test_error_interpolation_matches_the_harmonic_sums():
 def test_coarse_tables_equal_the_full_ones():
     """prepare_long's coarse maps and offsets are prepare_from's: drive contact's tabulated, the other regimes'
     from their factors on demand; its on-demand sub-step offsets are the same bits."""
-    from solver.hunting import prepare_long, step_major
+    from solver.hunting import prepare_long
     from solver.integrator import base_for
     from solver.rk4 import prepare_from, sub_offset
     from solver.switching import coarse_offset
@@ -74,7 +74,9 @@ def test_coarse_tables_equal_the_full_ones():
     nf = n * model.error_period_mesh_cycles
     m = int(ipar[2])
     G = base_for(model, n, packed, step_samples=True)[2]
-    assert np.array_equal(G, step_major(g2, nf, m)) and G.size == (2 * m + 1) * nf
+    # step-major: sample j of step k at j·nf + k, the same bits as the samples in time order (2m a step)
+    by_place = np.concatenate([g2[j: j + 2 * m * nf: 2 * m] for j in range(2 * m + 1)])
+    assert np.array_equal(G, by_place) and G.size == (2 * m + 1) * nf
     A1, B1, E1, W, F = prepare_long(par, ipar, kd, kb, G, g0, g1, speed ** 2, speed)
     assert np.array_equal(A0[:, n:], A1[:, n:]) and np.array_equal(E0, E1)
     assert np.allclose(A0[:, :n], A1[:, :n], rtol=0, atol=1e-13)
