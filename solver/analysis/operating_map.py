@@ -88,10 +88,14 @@ def run_map_job(job: MapJob) -> dict:
     out = {k: np.full(shape, np.nan) for k in ("max", "min", "k_v")}
     out.update(period=np.zeros(shape, np.int64), regime=np.zeros(shape, np.int64), status=np.empty(shape, "<U16"))
     kappa_grid: dict = {}  # κ on one period of each step count, shared by the speeds (_steady_force_peak)
-    for d, direction in enumerate(job.directions):
-        res = sweep(model, speeds, direction, options=job.options)
-        order = np.argsort(res.speed, kind="stable")
-        for j, i in enumerate(order):
+    runs = [sweep(model, speeds, direction, options=job.options) for direction in job.directions]
+    orders = [np.argsort(res.speed, kind="stable") for res in runs]
+    # speed by speed, both directions in turn: K_v's record needs the speed's tables, which integrator.tables
+    # keeps for a few recent speeds, so the second direction finds them (direction by direction, every speed's
+    # were built twice: a third of a mesh-harmonic map's time)
+    for j in range(speeds.size):
+        for d, (res, order) in enumerate(zip(runs, orders)):
+            i = order[j]
             st = str(res.status[i])
             out["status"][d, j], out["max"][d, j], out["min"][d, j] = st, res.max[i], res.min[i]
             out["period"][d, j] = int(res.period[i])

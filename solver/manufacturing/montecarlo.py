@@ -137,7 +137,9 @@ def run_jobs(jobs: list, *, workers: int | None = None, scheduler: str | None = 
     kernels) estimates the rest. If the rest would take less than the pool's start-up would save
     (pool_startup_s · w/(w − 1)), everything stays in-process; pool_startup_s = 0 always uses the pool. A first
     job longer than that goes to the pool at once (a whole-spectrum sweep takes seconds: a second serial probe
-    would leave the other cores idle for one more job).
+    would leave the other cores idle for one more job). With the pool, this process keeps running jobs from the
+    front while the workers take them from the back. Every job's result depends on its inputs only, so the
+    results are the same in any arrangement.
     """
     job_fn = fn or run_sweep_job
     total = len(jobs)
@@ -183,12 +185,29 @@ def run_jobs(jobs: list, *, workers: int | None = None, scheduler: str | None = 
         return out
     import concurrent.futures as cf
 
-    with cf.ProcessPoolExecutor(max_workers=min(workers, total - first), mp_context=_context()) as pool:
-        futures = {pool.submit(job_fn, jobs[i]): i for i in range(first, total)}
-        for fut in cf.as_completed(futures):
-            out[futures[fut]] = fut.result()
-            done += 1
-            tick()
+    # Until the pool's first answer (its workers' start: ~1 s from a fork server, which loads the kernels first),
+    # this process goes on with jobs from the front while the pool takes them from the back; after it, the
+    # workers have the cores and this process only collects (a third process on two cores made a whole-spectrum
+    # Monte Carlo slower: its tables share the cache).
+    w = min(workers, total - first)
+    front, back = first, total  # this process runs jobs[front:...], the pool was given jobs[back:]
+    pending: dict = {}
+    started = False
+    with cf.ProcessPoolExecutor(max_workers=w, mp_context=_context()) as pool:
+        while front < back or pending:
+            while back > front and len(pending) < 2 * w:  # each worker busy and one job queued for it
+                back -= 1
+                pending[pool.submit(job_fn, jobs[back])] = back
+            for fut in [f for f in pending if f.done()]:
+                out[pending.pop(fut)] = fut.result()
+                done, started = done + 1, True
+                tick()
+            if front < back and not started:
+                out[front] = job_fn(jobs[front])
+                front, done = front + 1, done + 1
+                tick()
+            elif pending:
+                cf.wait(pending, return_when=cf.FIRST_COMPLETED)
     return out
 
 
@@ -198,7 +217,14 @@ def _context():
     threads (progress bar, Dask client) and forking a threaded process can deadlock. If a fork server is already
     running without the preload, workers simply load the kernels themselves: the results are the same."""
     import multiprocessing as mp
+    import sys
+    import threading
 
+    if sys.platform.startswith("linux") and threading.active_count() == 1:
+        # no other thread can hold a lock the children would inherit locked: a plain fork is safe, and its
+        # workers have every kernel this process loaded (the two in-process probes loaded them): they start in
+        # milliseconds instead of the fork server's ~1 s
+        return mp.get_context("fork")
     try:
         ctx = mp.get_context("forkserver")
     except ValueError:
