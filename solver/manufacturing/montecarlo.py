@@ -137,9 +137,9 @@ def run_jobs(jobs: list, *, workers: int | None = None, scheduler: str | None = 
     kernels) estimates the rest. If the rest would take less than the pool's start-up would save
     (pool_startup_s · w/(w − 1)), everything stays in-process; pool_startup_s = 0 always uses the pool. A first
     job longer than that goes to the pool at once (a whole-spectrum sweep takes seconds: a second serial probe
-    would leave the other cores idle for one more job). With the pool, this process keeps running jobs from the
-    front while the workers take them from the back. Every job's result depends on its inputs only, so the
-    results are the same in any arrangement.
+    would leave the other cores idle for one more job). With the pool, this process runs jobs from the front
+    while the workers start, and they take them from the back. Every job's result depends on its inputs only, so
+    the results are the same in any arrangement.
     """
     job_fn = fn or run_sweep_job
     total = len(jobs)
@@ -212,10 +212,12 @@ def run_jobs(jobs: list, *, workers: int | None = None, scheduler: str | None = 
 
 
 def _context():
-    """Worker processes: forked from a fork server that has loaded the compiled kernels once (solver.manufacturing.warm),
-    so workers start warm; where there is no fork server (Windows), spawn. Never a plain fork: the parent may hold
-    threads (progress bar, Dask client) and forking a threaded process can deadlock. If a fork server is already
-    running without the preload, workers simply load the kernels themselves: the results are the same."""
+    """Worker processes. On Linux, from a process that runs no other thread: a plain fork, whose workers inherit
+    the kernels this process has loaded. Otherwise forked from a fork server that has loaded the compiled kernels
+    once (solver.manufacturing.warm), so workers start warm; where there is no fork server (Windows), spawn. A
+    process with threads (a progress bar, a Dask client, the dashboard's solver lanes) never forks itself: forking
+    a threaded process can deadlock. If a fork server is already running without the preload, workers simply load
+    the kernels themselves: the results are the same."""
     import multiprocessing as mp
     import sys
     import threading
