@@ -43,8 +43,10 @@ def test_contact_loss_is_shaded_on_z_as_the_solver_counts_it(server, browser, tm
     got = page.evaluate(f"""() => {{
         const g = {g};
         const xs = Array.from(g._fullData[0].x), lo = Math.min(...xs), hi = Math.max(...xs);
-        const lost = g.layout.shapes.filter(s => s.name === 'contact lost');
-        return {{frac: lost.reduce((a, s) => a + (s.x1 - s.x0), 0) / (hi - lo), name: g.data[0].name,
+        const lost = g.layout.shapes.filter(s => s.name === 'contact lost');  // one path: a rectangle a span
+        const span = (path) => {{ const x = Array.from(path.matchAll(/(-?[0-9.]+(?:e[-+]?[0-9]+)?),/g), (m) =>
+            parseFloat(m[1])); let t = 0; for (let i = 0; i + 3 < x.length; i += 4) t += x[i + 1] - x[i]; return t; }};
+        return {{frac: lost.reduce((a, s) => a + span(s.path), 0) / (hi - lo), name: g.data[0].name,
                  readout: document.body.innerText.includes('contact lost 32 % of the time · no backside impact')}};
     }}""")
     solver = point(PointRequest(CaseLibrary().load("cnh-28-43"), 1.0)).response
