@@ -76,6 +76,13 @@ def error_interp(t, om, ne, et):
     return e0, e1, e2
 
 
+@njit(inline="always", **HOT)
+def _second_derivative(et, j, h0, h1, h2, h3, h4, h5):
+    """d²ē/du² in node interval j of the table et at the quintic Hermite weights h (_quintic_basis)."""
+    return (h0 * et[j, 2] + h1 * et[j, 3] + h2 * et[j, 4]
+            + h3 * et[j + 1, 2] + h4 * et[j + 1, 3] + h5 * et[j + 1, 4])
+
+
 @njit(**JIT)
 def second_derivative_samples(et, per):
     """d²ē/du² at `per` equally spaced points in every node interval of the table et (u in node spacings; rows·per
@@ -88,8 +95,7 @@ def second_derivative_samples(et, per):
         th = i / per
         h0, h1, h2, h3, h4, h5 = _quintic_basis(th)
         for j in range(rows):
-            out[j * per + i] = (h0 * et[j, 2] + h1 * et[j, 3] + h2 * et[j, 4]
-                                + h3 * et[j + 1, 2] + h4 * et[j + 1, 3] + h5 * et[j + 1, 4])
+            out[j * per + i] = _second_derivative(et, j, h0, h1, h2, h3, h4, h5)
     out[rows * per] = et[rows, 2]
     return out
 
@@ -99,7 +105,7 @@ def second_derivative_step_major(et, m, scale):
     """second_derivative_samples(et, 2m)·scale regrouped by their place in the coarse step, without the samples in
     time order: G[j·rows + k] = sample j of step k (j = 0…2m; a step's last sample is the next one's first, stored
     twice). The drive offsets (hunting._drive_offsets) read the j-th samples of a mesh period's steps as one
-    contiguous row. The same products in the same order as second_derivative_samples, so the same bits; once per
+    contiguous row. The same sums as second_derivative_samples (_second_derivative), so the same bits; once per
     realisation (writing the samples in time order, then regrouping them, took 10 ms of a 50 ms simulation)."""
     rows = et.shape[0] - 1
     per = 2 * m
@@ -108,8 +114,7 @@ def second_derivative_step_major(et, m, scale):
         th = i / per
         h0, h1, h2, h3, h4, h5 = _quintic_basis(th)
         for k in range(rows):
-            G[i * rows + k] = (h0 * et[k, 2] + h1 * et[k, 3] + h2 * et[k, 4]
-                               + h3 * et[k + 1, 2] + h4 * et[k + 1, 3] + h5 * et[k + 1, 4]) * scale
+            G[i * rows + k] = _second_derivative(et, k, h0, h1, h2, h3, h4, h5) * scale
     for k in range(rows - 1):  # sample 2m of step k is sample 0 of step k + 1
         G[per * rows + k] = G[k + 1]
     G[per * rows + rows - 1] = et[rows, 2] * scale  # the period's end

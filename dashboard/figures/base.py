@@ -115,7 +115,7 @@ class Fig:
 
 def spans_path(spans) -> str:
     """An SVG path of one rectangle per span, x in data units, y over the paper (0..1)."""
-    return "".join(f"M{a!r},0L{b!r},0L{b!r},1L{a!r},1Z" for a, b in ((float(a), float(b)) for a, b in spans))
+    return "".join(f"M{float(a)!r},0L{float(b)!r},0L{float(b)!r},1L{float(a)!r},1Z" for a, b in spans)
 
 
 _PAIR = re.compile(r"([MLZ]?)(-?[0-9.]+(?:e[-+]?[0-9]+)?),(-?[0-9.]+(?:e[-+]?[0-9]+)?)")
