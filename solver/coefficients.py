@@ -83,6 +83,20 @@ def _second_derivative(et, j, h0, h1, h2, h3, h4, h5):
             + h3 * et[j + 1, 2] + h4 * et[j + 1, 3] + h5 * et[j + 1, 4])
 
 
+@njit(inline="always", **HOT)
+def second_derivative_interp(t, om, ne, et):
+    """ē''(t) alone from the node table et: error_interp's third value (the same sum, so the same bits) without
+    its ē and ē', which a crossing's partial RK4 steps do not use."""
+    rows = et.shape[0] - 1
+    rate = om * rows / (2.0 * math.pi * ne)
+    u = t * rate
+    j = int(math.floor(u))
+    th = u - j
+    j = j % rows
+    h0, h1, h2, h3, h4, h5 = _quintic_basis(th)
+    return _second_derivative(et, j, h0, h1, h2, h3, h4, h5) * (rate * rate)
+
+
 @njit(**JIT)
 def second_derivative_samples(et, per):
     """d²ē/du² at `per` equally spaced points in every node interval of the table et (u in node spacings; rows·per
@@ -135,7 +149,9 @@ def coefs_at(t, om, ka, kp, psi, ea, ep, ne, et):
     return kd, kb, _e2_at(t, om, ea, ep, ne, et)
 
 
-@njit(**HOT)
+# inline="always": a crossing evaluates these 6-7 times; as calls (a dozen arguments, five of them arrays) they
+# took ~250 ns of a ~1.1 µs crossing (measured at Ω = 1 on the full hunting-cycle spectrum, the same bits)
+@njit(inline="always", **HOT)
 def regime_coefs(r, t, om, ka, kp, psi, ea, ep, ne, et):
     """(κ of regime r, ē'') at local time t: coefs_at's values (the same bits), with only the flank regime r
     touches (none in free flight, κ = 0): a crossing's Newton iterations and partial steps need no more."""
@@ -159,7 +175,7 @@ def _e2_at(t, om, ea, ep, ne, et):
     """ē''(t) (from the table et when it has one)."""
     e2 = 0.0
     if et.shape[0] > 1:
-        e2 = error_interp(t, om, ne, et)[2]
+        e2 = second_derivative_interp(t, om, ne, et)
     elif ea.size:
         w0 = om / ne
         ce, se = math.cos(w0 * t), math.sin(w0 * t)
@@ -190,7 +206,7 @@ def error_at(t, om, ea, ep, ne, et):
     return e0, e1
 
 
-@njit(**HOT)
+@njit(inline="always", **HOT)
 def _force(r, kd, kb, e2, load):
     """(stiffness, constant part) of regime r: z'' = −2ζz' − k z + f."""
     if r == 1:
@@ -200,7 +216,7 @@ def _force(r, kd, kb, e2, load):
     return 0.0, load - e2
 
 
-@njit(**HOT)
+@njit(inline="always", **HOT)
 def regime_force(r, co, load):
     """_force from regime_coefs' co = (κ of regime r, ē'')."""
     return _force(r, co[0], co[0], co[1], load)

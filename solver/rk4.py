@@ -49,7 +49,7 @@ def affine_onfly(t, length, r, par, ka, kp, ea, ep, ne, et):
     return affine_from(t, length, r, co, par, ka, kp, ea, ep, ne, et)[0]
 
 
-@njit(**HOT)
+@njit(inline="always", **HOT)  # inlined at a crossing's partial steps, as regime_coefs is
 def affine_from(t, length, r, co, par, ka, kp, ea, ep, ne, et):
     """affine_onfly given co = regime_coefs(r, t, …), one harmonic sum fewer. Returns the map and regime r's
     coefficients at t + length (where the next partial step of a crossing starts)."""
