@@ -55,6 +55,10 @@ def main() -> int:
     serial = monte_carlo(base, make, realizations=args.subset, speeds=speeds, workers=1, full_spectrum=full_spectrum)
     t_serial = time.perf_counter() - t
     t_baseline = t_serial * args.realizations / args.subset
+    t = time.perf_counter()  # the same subset with every sweep on its own (no backward sweep joined to a forward one)
+    alone = monte_carlo(base, make, realizations=args.subset, speeds=speeds, workers=1, full_spectrum=full_spectrum,
+                        join_directions=False)
+    t_alone = time.perf_counter() - t
 
     workers = args.workers or os.cpu_count() or 1
     t = time.perf_counter()
@@ -75,6 +79,10 @@ def main() -> int:
           f"{args.realizations} (scaled)")
     n = (f"{args.realizations} realisations x 2 directions x 200 speeds, "
          f"{'whole hunting-cycle spectrum' if full_spectrum else 'mesh harmonics'}")
+    diff = np.abs(alone.max_x - serial.max_x) / np.abs(alone.max_x)
+    print(f"the same {args.subset} realisations serially with independent directions: {t_alone:.2f} s; ratio "
+          f"independent/joined {t_alone / t_serial:.2f}x; max x̄ joined against independent: median relative "
+          f"difference {np.nanmedian(diff):.1e}, {np.sum(diff > 1e-6)} of {diff.size} cells differ by more than 1e-6")
     print(f"monte carlo, default (up to {workers} workers, in-process when the pool would not pay): {n} in "
           f"{t_full:.2f} s, {t_full * 100 / args.realizations:.1f} s for 100 realisations (scaled; target <= "
           f"{target_s:g} s on 2 cores): {'OK' if t_full * 100 / args.realizations <= target_s else 'OVER'}; "

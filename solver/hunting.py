@@ -40,6 +40,12 @@ from .switching import step_exact
 LONG_PERIOD = 64
 NEWTON_PERIODS = 4  # forcing periods one Newton attempt may integrate (one per iteration)
 LEAD_MARGIN = 1e-3  # the lead-in damps an O(1) start to this fraction of tol (lead_periods)
+# A sweep's lead-in that comes within JOIN_TOL (scaled as the closure test) of the periodic orbit the other sweep
+# direction found at this speed, and still approaching it, takes that orbit's record (hunting_solve); checked every
+# JOIN_EVERY mesh periods.
+JOIN_TOL = 1e-5
+JOIN_EVERY = 8
+JOINED = 5  # hunting_solve's status code of a lead-in that joined the other direction's orbit
 
 
 @njit(**JIT)
@@ -200,21 +206,42 @@ def lead_periods(A, par, ipar, tol, rate):
 
 
 @njit(**HOT)
-def _lead_in(z, v, periods, A, B, J, dur, par, ipar, ka, kp, ea, ep, lz):
-    """(z, v) after `periods` mesh periods ending at forcing phase 0 (no record; J, dur only as work space)."""
-    n = ipar[0]
-    nf = n * ipar[1]
+def _lead_in(z, v, periods, A, B, E, J, dur, par, ipar, ka, kp, ea, ep, lz, join_px, join_pv):
+    """(z, v, mesh periods run, joined) after `periods` mesh periods ending at forcing phase 0 (no record; J, dur
+    only as work space).
+
+    join_px, join_pv: x̄, x̄' at the N_e mesh-period starts of a periodic orbit of this speed, the other sweep
+    direction's record (fewer samples: none). Every JOIN_EVERY mesh periods the trajectory's distance from it is
+    measured (scaled as hunting_solve's closure); the lead-in stops early, joined, once that distance is below
+    JOIN_TOL and shrinking (see hunting_solve)."""
+    n, ne = ipar[0], ipar[1]
+    nf = n * ne
     kf = nf - periods * n
     r = regime_of(z)
     smooth = par[4] > 0.0
-    for _ in range(periods * n):
-        if smooth:
-            z, v = step_smooth(z, v, kf, False, J, dur, par, ipar, ka, kp, ea, ep, lz)
-        else:
-            z, v, r, nc = step_exact(z, v, r, kf, A, B, False, J, dur, par, ipar, ka, kp, ea, ep, lz)
-        kf += 1
+    check = join_px.size >= ne
+    sx, sv, last = 1.0, 1.0, np.inf
+    if check:  # (loops: this kernel allocates nothing)
+        sx, sv = 1e-12, 0.0
+        for k in range(ne):
+            sx, sv = max(sx, abs(join_px[k])), max(sv, abs(join_pv[k]))
+        sv = max(sv, 1e-3 * sx * par[2])
+    for p in range(periods):
+        for _ in range(n):
+            if smooth:
+                z, v = step_smooth(z, v, kf, False, J, dur, par, ipar, ka, kp, ea, ep, lz)
+            else:
+                z, v, r, nc = step_exact(z, v, r, kf, A, B, False, J, dur, par, ipar, ka, kp, ea, ep, lz)
+            kf += 1
+        if check and (p + 1) % JOIN_EVERY == 0:
+            k = (kf // n) % ne  # the mesh period starting now
+            dist = max(abs(z + E[k * n, 0] - join_px[k]) / sx, abs(v + E[k * n, 1] - join_pv[k]) / sv)
+            if dist < JOIN_TOL and dist < last:
+                dur[:] = 0.0
+                return z, v, p + 1, True
+            last = dist
     dur[:] = 0.0
-    return z, v
+    return z, v, periods, False
 
 
 # Where the lead-in starts (hunting_solve's lead_from): nowhere (the given state is at forcing phase 0 and is kept:
@@ -226,14 +253,22 @@ LEAD_NONE, LEAD_GIVEN, LEAD_RECORD = 0, 1, 2
 
 @njit(**JIT)
 def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton, newton_start, hist, hz, hv, hc,
-                  px, pv, stats, dur, decay, lead_from, lead_px, lead_pv, lead_om):
+                  px, pv, stats, dur, decay, lead_from, lead_px, lead_pv, lead_om, join_px, join_pv):
     """Transient and steady record of a long forcing period (module docstring).
 
     Fills the record (px, pv: N_e + 1 Poincaré samples; hz, hv, hc when hist; stats; dur) and returns
     (z, v, transient mesh periods before the record, period (N_e or 0), status code as runner.transient).
     decay[0]: in, a neighbouring speed's decay per mesh period (0: unknown); out, this record's (from its
     tangent), for the next speed's lead-in. lead_from: LEAD_NONE, LEAD_GIVEN or LEAD_RECORD (lead_px, lead_pv:
-    x̄, x̄' at the N_e mesh-period starts of the previous speed's record, at speed lead_om)."""
+    x̄, x̄' at the N_e mesh-period starts of the previous speed's record, at speed lead_om).
+
+    join_px, join_pv: the periodic orbit the other sweep direction found at this speed (its record's x̄, x̄' at the
+    N_e mesh-period starts; fewer samples: none). A lead-in that comes within JOIN_TOL of it and is still
+    approaching it returns at once with status JOINED and nothing recorded: the response is that orbit, whose
+    record the caller has. Assumption: a trajectory within 1e-5 (scaled) of a periodic orbit that a plain
+    transient reached, and approaching it, converges to it (the orbit attracts; no other attractor lies that
+    close). Where the two directions' responses differ (hysteresis) the distance stays O(1) and the speed is
+    solved as without it."""
     n, ne = ipar[0], ipar[1]
     om = par[2]
     J = np.empty(4)
@@ -248,7 +283,9 @@ def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton
             vk = lead_pv[k] - E[k * n, 1] * lead_om / om
             if math.isfinite(zk) and math.isfinite(vk):
                 z, v = zk, vk
-        z, v = _lead_in(z, v, pre, A, B, J, dur, par, ipar, ka, kp, ea, ep, lz)
+        z, v, run, joined = _lead_in(z, v, pre, A, B, E, J, dur, par, ipar, ka, kp, ea, ep, lz, join_px, join_pv)
+        if joined:
+            return z, v, run, ne, JOINED
         start = pre
     while True:
         J[0], J[1], J[2], J[3] = 1.0, 0.0, 0.0, 1.0

@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 
 from .coefficients import regime_of
-from .hunting import LEAD_GIVEN, LEAD_RECORD, hunting_solve, prepare_long
+from .hunting import JOINED, LEAD_GIVEN, LEAD_RECORD, hunting_solve, prepare_long
 from .jit import HOT, JIT, drop_stale_cache
 from .periodicity import minimal_period, residual
 from .rk4 import prepare, prepare_from
@@ -163,9 +163,10 @@ def transient(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, max_mult, 
 
 @njit(**JIT)
 def solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, long, base, cap, tol, period_tol, max_mult, newton, newton_start,
-                nonper, out_px, out_pv, stats, dur, decay, lead_from, lead_px, lead_pv, lead_om):
+                nonper, out_px, out_pv, stats, dur, decay, lead_from, lead_px, lead_pv, lead_om, join_px, join_pv):
     """Transient then steady record at one speed (used by sweeps; simulate calls the parts itself). decay,
-    lead_from, lead_px, lead_pv, lead_om: a long forcing period's lead-in (hunting.hunting_solve).
+    lead_from, lead_px, lead_pv, lead_om, join_px, join_pv: a long forcing period's lead-in (hunting.hunting_solve;
+    status hunting.JOINED: nothing recorded, the response is the orbit of join_px, join_pv).
 
     Returns (z, v, transient periods, period (0 = none), status, record periods).
     """
@@ -182,7 +183,9 @@ def solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, long, base, cap, tol, p
         rpv = np.empty(nrec + 1)
         z, v, nt, p, status = hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton,
                                             newton_start, False, hz, hv, hc, rpx, rpv, stats, dur, decay,
-                                            lead_from, lead_px, lead_pv, lead_om)
+                                            lead_from, lead_px, lead_pv, lead_om, join_px, join_pv)
+        if status == JOINED:
+            return z, v, nt, p, status, nrec
     else:
         if shared:  # speed-independent tables of a many-harmonic model, scaled (see integrator.base_for)
             A, B, E = prepare_from(par, ipar, base[0], base[1], base[2], base[3], base[4], om * om, om)
@@ -230,13 +233,16 @@ def lead_after(status, px, pv, speed, om):
 @njit(**JIT)
 def sweep_kernel(speeds, n, caps, z, v, base_par, ne, m, ka, kp, ea, ep, shared, long, base, tol, period_tol, max_mult, newton,
                  newton_start, nonper, o_max, o_min, o_rms, o_period, o_trans, o_status, o_cf, o_px, o_pv, o_final,
-                 decay, lead0, lead0_px, lead0_pv, lead0_om):
+                 decay, lead0, lead0_px, lead0_pv, lead0_om, j_ok, j_max, j_min, j_rms, j_period, j_cf, j_px, j_pv,
+                 j_final):
     """Continuation over `speeds` in the given order: each speed starts from the previous final state. All speeds
     of one call have n coarse steps a mesh period; with `shared` they use the speed-independent `base` tables
     (many-harmonic models), otherwise each speed builds its own; with `long` (a long forcing period,
     integrator.long_forcing) the tables and the transient of solver.hunting; decay: its lead-in hint, carried
     from speed to speed and from call to call; lead0, lead0_px, lead0_pv, lead0_om: where the first speed's
-    lead-in starts (hunting.hunting_solve's lead_from …; the next speeds start from their previous one's record)."""
+    lead-in starts (hunting.hunting_solve's lead_from …; the next speeds start from their previous one's record);
+    j_*: the same speeds swept in the other direction (j_ok[i]: speed i's response there is a periodic record,
+    which speed i's lead-in may join: hunting.hunting_solve), copied as speed i's result when it does."""
     for i in range(speeds.size):
         om = speeds[i]
         par = base_par.copy()
@@ -250,9 +256,19 @@ def sweep_kernel(speeds, n, caps, z, v, base_par, ne, m, ka, kp, ea, ep, shared,
         else:
             lead_from, lead_px, lead_pv, lead_om = lead_after(o_status[i - 1], o_px[i - 1], o_pv[i - 1],
                                                               speeds[i - 1], om)
+        jx, jv = (j_px[i], j_pv[i]) if j_ok[i] else (j_px[i, :0], j_pv[i, :0])
         z, v, nt, p, status, nrec = solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, long, base, caps[i], tol, period_tol,
                                                 max_mult, newton, newton_start, nonper, o_px[i], o_pv[i], stats, dur,
-                                                decay, lead_from, lead_px, lead_pv, lead_om)
+                                                decay, lead_from, lead_px, lead_pv, lead_om, jx, jv)
+        if status == JOINED:  # the other direction's record of the orbit this lead-in joined
+            o_max[i], o_min[i], o_rms[i] = j_max[i], j_min[i], j_rms[i]
+            o_period[i], o_trans[i], o_status[i] = j_period[i], nt, 1
+            o_cf[i, :] = j_cf[i, :]
+            o_px[i, :] = j_px[i, :]
+            o_pv[i, :] = j_pv[i, :]
+            z, v = j_final[i, 0], j_final[i, 1]
+            o_final[i, 0], o_final[i, 1] = z, v
+            continue
         o_max[i], o_min[i], o_rms[i] = stats[0], stats[1], stats[2]
         o_period[i], o_trans[i], o_status[i] = p, nt, status
         tot = dur[0] + dur[1] + dur[2]

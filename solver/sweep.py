@@ -42,7 +42,8 @@ def _speeds(speeds) -> np.ndarray:
 
 
 def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOptions | None = None,
-          progress=None, should_stop=None, initial_state=None, chunk: int = 4) -> SweepResult:
+          progress=None, should_stop=None, initial_state=None, chunk: int = 4, join: SweepResult | None = None
+          ) -> SweepResult:
     """Continuation sweep over `speeds`.
 
     Args:
@@ -54,6 +55,12 @@ def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOp
         should_stop: optional callable; when it returns True the sweep raises Cancelled.
         initial_state: (z, z') at the first speed; default the static equilibrium.
         chunk: speeds per compiled call when callbacks are given.
+        join: the sweep of the same model, options and speeds in the other direction. With a long forcing period
+            (the full hunting-cycle spectrum, solver.hunting) a speed whose lead-in comes within 1e-5 of the
+            periodic orbit that sweep found there, and keeps approaching it, takes that orbit's record instead of
+            recording its own (hunting.hunting_solve: the same orbit, to the closure tolerance; the speeds of a
+            hysteresis loop, where the two directions' responses differ, are solved in full). Its transient
+            periods are the lead-in's. Ignored for short forcing periods (their transient is a few mesh periods).
     Returns:
         SweepResult in run order.
     """
@@ -80,6 +87,7 @@ def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOp
     o = dict(max=np.empty(n), min=np.empty(n), rms=np.empty(n), period=np.zeros(n, np.int64),
              trans=np.zeros(n, np.int64), status=np.zeros(n, np.int64), cf=np.empty((n, 3)),
              px=np.full((n, width), np.nan), pv=np.full((n, width), np.nan), final=np.empty((n, 2)))
+    j = _joinable(join, sp, direction, width)
     z, v = initial(model, initial_state)
     decay = np.zeros(1)  # a long forcing period's lead-in hint, from speed to speed (solver.hunting)
     step = n if (progress is None and should_stop is None) else max(1, int(chunk))
@@ -101,7 +109,8 @@ def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOp
                                 shared, long, base, options.tol, PERIOD_TOL, options.max_period, options.newton,
                                 options.newton_start, options.nonperiodic_samples, o["max"][sl], o["min"][sl],
                                 o["rms"][sl], o["period"][sl], o["trans"][sl], o["status"][sl], o["cf"][sl],
-                                o["px"][sl], o["pv"][sl], o["final"][sl], decay, *_lead_start(o, sp, a, initial_state))
+                                o["px"][sl], o["pv"][sl], o["final"][sl], decay, *_lead_start(o, sp, a, initial_state),
+                                *(arr[sl] for arr in j))
             a = b
         if progress is not None:
             progress(i1, n)
@@ -125,6 +134,32 @@ def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOp
                        poincare=o["px"][:, :m].copy(), poincare_dx=o["pv"][:, :m].copy(), period=o["period"],
                        contact_fraction=o["cf"], transient_periods=o["trans"], status=status, final_state=o["final"],
                        steps_per_period=nsteps)
+
+
+def _joinable(join, sp, direction, width):
+    """The kernel's j_* arrays (runner.sweep_kernel) in run order: the other direction's result at each speed of
+    sp, and whether its response there is a periodic record that a lead-in may join (none: all False)."""
+    n = sp.size
+    ok = np.zeros(n, dtype=np.bool_)
+    px, pv = np.full((n, width), np.nan), np.full((n, width), np.nan)
+    out = dict(max=np.full(n, np.nan), min=np.full(n, np.nan), rms=np.full(n, np.nan),
+               period=np.zeros(n, np.int64), cf=np.full((n, 3), np.nan), final=np.full((n, 2), np.nan))
+    if join is not None:
+        if not isinstance(join, SweepResult) or join.direction == direction:
+            raise InputError("join", f"must be a SweepResult of the other direction than {direction!r}")
+        speed = np.asarray(join.speed, float)
+        if speed.size != n or not np.array_equal(np.sort(speed), np.sort(sp)):
+            raise InputError("join", f"must be a sweep over the same {n} speeds")
+        at = np.argsort(speed, kind="stable")[np.argsort(np.argsort(sp, kind="stable"), kind="stable")]
+        cols = min(width, np.asarray(join.poincare).shape[1])
+        px[:, :cols] = np.asarray(join.poincare, float)[at, :cols]
+        pv[:, :cols] = np.asarray(join.poincare_dx, float)[at, :cols]
+        for k, name in (("max", "max"), ("min", "min"), ("rms", "rms"), ("period", "period"),
+                        ("cf", "contact_fraction"), ("final", "final_state")):
+            out[k][:] = np.asarray(getattr(join, name))[at]
+        ok = ((np.asarray(join.status)[at] == "periodic") & (out["period"] > 0) & np.isfinite(out["max"])
+              & np.isfinite(px).all(axis=1) & np.isfinite(pv).all(axis=1))
+    return (ok, out["max"], out["min"], out["rms"], out["period"], out["cf"], px, pv, out["final"])
 
 
 def _lead_start(o, sp, a, initial_state):

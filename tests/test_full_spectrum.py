@@ -242,3 +242,41 @@ def test_without_errors_repeats_every_mesh_period():
     model = _many_harmonic_model().without_errors()
     assert model.error == () and model.error_period_mesh_cycles == 1
     assert simulate(model, 1.1).period == 1
+
+
+def test_backward_sweep_joined_to_the_forward_one_agrees_with_an_independent_one():
+    """cnh-28-43 with the full spectrum: a backward sweep joined to the forward sweep (sweep's join) gives the
+    independent backward sweep's statuses and maxima (≤ 1e-9 at every speed periodic in both) with shorter
+    transients where it joins; where the two directions differ (hysteresis) it keeps its own branch."""
+    model = _full_spectrum_model()
+    speeds = np.linspace(0.5, 2.0, 60)
+    fwd = sweep(model, speeds, "forward")
+    alone = sweep(model, speeds, "backward")
+    joined = sweep(model, speeds, "backward", join=fwd)
+    assert list(joined.status) == list(alone.status)
+    periodic = (alone.status == "periodic")
+    assert periodic.sum() >= 50
+    rel = np.abs(joined.max - alone.max) / np.abs(alone.max)
+    assert np.all(rel[periodic] <= 1e-9)
+    took = joined.transient_periods < alone.transient_periods
+    assert took.sum() >= 0.8 * speeds.size  # most speeds joined the forward orbit
+    # a joined speed holds the forward record exactly; a speed of a hysteresis loop its own
+    f_at = {s: i for i, s in enumerate(fwd.speed)}
+    branch = [np.abs(alone.max[i] - fwd.max[f_at[s]]) > 1e-6 * abs(alone.max[i]) for i, s in enumerate(alone.speed)]
+    for i, s in enumerate(joined.speed):
+        if took[i]:
+            assert joined.max[i] == fwd.max[f_at[s]] and not branch[i]
+        if branch[i]:
+            assert not took[i] and rel[i] <= 1e-9
+
+
+def test_join_must_be_the_other_direction_over_the_same_speeds():
+    model = _many_harmonic_model()
+    speeds = np.linspace(0.6, 1.8, 5)
+    fwd = sweep(model, speeds, "forward")
+    with pytest.raises(InputError, match="join"):
+        sweep(model, speeds, "forward", join=fwd)
+    with pytest.raises(InputError, match="join"):
+        sweep(model, speeds[:4], "backward", join=fwd)
+    joined, alone = sweep(model, speeds, "backward", join=fwd), sweep(model, speeds, "backward")
+    assert list(joined.status) == list(alone.status) and np.array_equal(joined.max, alone.max)

@@ -56,11 +56,13 @@ def statistics(result: MonteCarloResult, direction: str | None = None, *, bins: 
 
 
 def run(base_model, make_errors, *, realizations: int, seed: int = 0, speeds, directions=DIRECTIONS, options=None,
-        progress=None, should_stop=None, chunk: int = 8, full_spectrum: bool = False) -> MonteCarloResult:
+        progress=None, should_stop=None, chunk: int = 8, full_spectrum: bool = False,
+        join_directions: bool = True) -> MonteCarloResult:
     """All realisations in this process. progress(done_speeds, total_speeds); should_stop() → Cancelled.
 
     full_spectrum: every line of each realisation's hunting cycle (as `python -m solver montecarlo` does by
-    default) instead of its mesh harmonics (the paper's reduction, this function's default)."""
+    default) instead of its mesh harmonics (the paper's reduction, this function's default). join_directions: a
+    backward sweep after a forward one is joined to it (montecarlo.monte_carlo's join_directions)."""
     from ..sweep import sweep
 
     n, seed, directions, speeds = checked_inputs(realizations, seed, directions, speeds)
@@ -74,11 +76,15 @@ def run(base_model, make_errors, *, realizations: int, seed: int = 0, speeds, di
             raise Cancelled(f"Monte Carlo stopped after {i} of {n} realisations")
         models, es = realisation_models(base_model, make_errors, [s], full_spectrum=full_spectrum)
         sets.append(es[0])
+        forward = None
         for d, direction in enumerate(directions):
             base = done
             tick = None if progress is None else (lambda k, _t, base=base: progress(base + k, total))
+            join = forward if (join_directions and direction == "backward") else None
             res = sweep(models[0], speeds, direction, options=options, progress=tick, should_stop=should_stop,
-                        chunk=chunk)
+                        chunk=chunk, join=join)
+            if direction == "forward":
+                forward = res
             order = np.argsort(res.speed, kind="stable")  # a sweep comes in run order
             cf = np.asarray(res.contact_fraction, dtype=float)[order]
             arrays["max"][i, d] = np.asarray(res.max, dtype=float)[order]

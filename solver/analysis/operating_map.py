@@ -45,6 +45,7 @@ class MapJob:
     directions: tuple
     full_spectrum: bool
     options: object = None
+    join_directions: bool = True  # the backward sweep joined to the forward one (solver.sweep's join)
 
 
 def _steady_force_peak(model, speed: float, state, period: int, options, kappa_grid: dict | None = None) -> float:
@@ -88,7 +89,10 @@ def run_map_job(job: MapJob) -> dict:
     out = {k: np.full(shape, np.nan) for k in ("max", "min", "k_v")}
     out.update(period=np.zeros(shape, np.int64), regime=np.zeros(shape, np.int64), status=np.empty(shape, "<U16"))
     kappa_grid: dict = {}  # κ on one period of each step count, shared by the speeds (_steady_force_peak)
-    runs = [sweep(model, speeds, direction, options=job.options) for direction in job.directions]
+    runs: list = []
+    for direction in job.directions:  # a backward sweep after the forward one joins it where it reaches its orbit
+        join = runs[0] if (job.join_directions and direction == "backward" and runs) else None
+        runs.append(sweep(model, speeds, direction, options=job.options, join=join))
     orders = [np.argsort(res.speed, kind="stable") for res in runs]
     # speed by speed, both directions in turn: K_v's record needs the speed's tables, which integrator.tables
     # keeps for a few recent speeds, so the second direction finds them (direction by direction, every speed's
@@ -189,7 +193,7 @@ def _number(flag: str, s: str):
 
 def operating_map(case, torques_Nm, speeds, *, directions=("forward", "backward"), full_spectrum: bool = False,
                   options=None, workers: int | None = None, scheduler: str | None = None, progress=None,
-                  pool_startup_s: float | None = None) -> OperatingMap:
+                  pool_startup_s: float | None = None, join_directions: bool = True) -> OperatingMap:
     """The map of the module docstring.
 
     Args:
@@ -198,6 +202,9 @@ def operating_map(case, torques_Nm, speeds, *, directions=("forward", "backward"
         directions: "forward" and/or "backward". full_spectrum: generated errors with their whole hunting-cycle
             spectrum (Case.to_model). options: SolverOptions. workers / scheduler: as monte_carlo.
         progress: callback(done_torques, total).
+        join_directions: a backward sweep after the forward one takes the forward record where its lead-in
+            reaches the forward orbit (solver.sweep's join; montecarlo.monte_carlo's join_directions says what it
+            may change). False: every sweep on its own.
     """
     from ..case import Case
     from ..manufacturing.montecarlo import POOL_STARTUP_S, run_jobs
@@ -217,8 +224,8 @@ def operating_map(case, torques_Nm, speeds, *, directions=("forward", "backward"
     cells = torques.size * sp.size * len(directions)
     if cells > MAX_CELLS:
         raise InputError("torque", f"× speeds × directions must be at most {MAX_CELLS} cells, got {cells}")
-    jobs = [MapJob(i, case, float(t), tuple(sp.tolist()), directions, bool(full_spectrum), options)
-            for i, t in enumerate(torques)]
+    jobs = [MapJob(i, case, float(t), tuple(sp.tolist()), directions, bool(full_spectrum), options,
+                   bool(join_directions)) for i, t in enumerate(torques)]
     res = run_jobs(jobs, workers=workers, scheduler=scheduler, progress=progress, fn=run_map_job,
                    pool_startup_s=POOL_STARTUP_S if pool_startup_s is None else pool_startup_s)
     stack = {k: np.stack([r[k] for r in res]) for k in ("max", "min", "k_v", "regime", "period", "status",

@@ -12,6 +12,8 @@ MESH_HARMONICS_HELP = ("generated errors: keep only their mesh harmonics (the pa
                        "every mesh cycle, as if all teeth were alike) instead of the whole hunting-cycle spectrum "
                        "with its shaft-order sidebands (default, unless the case's errors.spectrum says \"mesh\"; "
                        "the tooth-to-tooth differences)")
+INDEPENDENT_HELP = ("run each backward sweep on its own (default: joined to the forward sweep of the same model, "
+                    "taking the forward record at the speeds where its lead-in reaches the forward orbit)")
 
 
 def add_model_arguments(p: argparse.ArgumentParser) -> None:

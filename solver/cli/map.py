@@ -6,7 +6,7 @@ import time
 
 import numpy as np
 
-from ._model_args import MESH_HARMONICS_HELP
+from ._model_args import INDEPENDENT_HELP, MESH_HARMONICS_HELP
 
 NAME = "map"
 HELP = "operating map over torque x speed, forward and backward: max DTE, dynamic factor, contact regime, period"
@@ -28,6 +28,7 @@ def add_arguments(p) -> None:
     p.add_argument("--damping", type=float, metavar="ZETA", help="override the damping ratio ζ (>= 0)")
     p.add_argument("--errors", choices=("on", "off"), default="on", help="'off' drops the manufacturing errors")
     p.add_argument("--mesh-harmonics-only", action="store_true", help=MESH_HARMONICS_HELP)
+    p.add_argument("--independent-directions", action="store_true", help=INDEPENDENT_HELP)
     p.add_argument("--workers", type=int, help="local processes (default: all cores; 1: in this process)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run the torques on this Dask scheduler")
     p.add_argument("--connect-timeout-s", type=float, default=10.0, metavar="S",
@@ -66,7 +67,8 @@ def run(args) -> int:
     t0 = time.perf_counter()
     try:
         res = operating_map(case, torques, speeds, directions=directions, full_spectrum=not args.mesh_harmonics_only and case.full_spectrum(True),
-                            workers=args.workers, scheduler=scheduler)
+                            workers=args.workers, scheduler=scheduler,
+                            join_directions=not args.independent_directions)
     except OSError as err:
         if scheduler is None:
             raise

@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 
-from ._model_args import MESH_HARMONICS_HELP
+from ._model_args import INDEPENDENT_HELP, MESH_HARMONICS_HELP
 from .errors import add_error_arguments, error_options, tolerances
 
 NAME = "montecarlo"
@@ -33,6 +33,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--connect-timeout-s", type=float, default=10.0, metavar="S",
                    help="--scheduler: time allowed to connect and get the scheduler's answer (default 10 s)")
     p.add_argument("--mesh-harmonics-only", action="store_true", help=MESH_HARMONICS_HELP)
+    p.add_argument("--independent-directions", action="store_true", help=INDEPENDENT_HELP)
     p.add_argument("--json", metavar="OUT", help="write the results as JSON")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_error_arguments(p, points_flag="--profile-points")
@@ -90,16 +91,17 @@ def run(args) -> int:
 
         bar = tqdm(total=n * len(directions), unit="sweep", desc="montecarlo", file=sys.stderr)
 
-    def progress(done, total):
+    def progress(done, total):  # jobs: a sweep each, or both directions of an error set
         if bar is not None:
-            bar.n = done
+            bar.n = done * (n * len(directions)) // max(total, 1)
             bar.refresh()
 
     t0 = time.perf_counter()
     try:
         res = monte_carlo(base, lambda s: generate_errors(pair, tol, s, options=opts), realizations=n, seed=seed,
                           speeds=speeds, directions=directions, workers=args.workers, scheduler=scheduler,
-                          full_spectrum=not args.mesh_harmonics_only and case.full_spectrum(True), progress=progress)
+                          full_spectrum=not args.mesh_harmonics_only and case.full_spectrum(True), progress=progress,
+                          join_directions=not args.independent_directions)
     except OSError as err:
         if scheduler is None:
             raise

@@ -33,18 +33,28 @@ class SweepJob:
     realisation: int
     model: object  # solver.model.Model with this realisation's error
     speeds: tuple[float, ...]
-    direction: str
+    direction: str  # "forward", "backward", or BOTH: forward, then backward joined to it (sweep's join)
     options: object = None  # solver.options.SolverOptions or None
 
 
-def run_sweep_job(job: SweepJob) -> dict:
-    """Run one sweep and keep what the statistics need (small arrays travel back cheaply)."""
+BOTH = "forward+backward"
+
+
+def run_sweep_job(job: SweepJob) -> dict | list[dict]:
+    """Run one sweep (two for BOTH: a list) and keep what the statistics need (small arrays travel back cheaply)."""
     from ..sweep import sweep
 
-    res = sweep(job.model, np.asarray(job.speeds), job.direction, options=job.options)
+    if job.direction == BOTH:
+        fwd = sweep(job.model, np.asarray(job.speeds), "forward", options=job.options)
+        bwd = sweep(job.model, np.asarray(job.speeds), "backward", options=job.options, join=fwd)
+        return [_kept(job.realisation, fwd), _kept(job.realisation, bwd)]
+    return _kept(job.realisation, sweep(job.model, np.asarray(job.speeds), job.direction, options=job.options))
+
+
+def _kept(realisation: int, res) -> dict:
     order = np.argsort(res.speed, kind="stable")  # a sweep comes in run order; statistics use increasing speed
     cf = np.asarray(res.contact_fraction, dtype=float)[order]
-    return {"realisation": job.realisation, "direction": job.direction, "speed": np.asarray(res.speed)[order],
+    return {"realisation": realisation, "direction": str(res.direction), "speed": np.asarray(res.speed)[order],
             "max": np.asarray(res.max, dtype=float)[order], "min": np.asarray(res.min, dtype=float)[order],
             "free": cf[:, 1], "backside": cf[:, 2], "period": np.asarray(res.period, dtype=np.int64)[order]}
 
@@ -253,7 +263,7 @@ def monte_carlo(base_model, make_errors: Callable[[int], object], *, realization
                 speeds, directions=DIRECTIONS, options=None, workers: int | None = None,
                 scheduler: str | None = None, full_spectrum: bool = True,
                 progress: Callable[[int, int], None] | None = None,
-                pool_startup_s: float = POOL_STARTUP_S) -> MonteCarloResult:
+                pool_startup_s: float = POOL_STARTUP_S, join_directions: bool = True) -> MonteCarloResult:
     """The Monte Carlo of the module docstring.
 
     Args:
@@ -266,21 +276,32 @@ def monte_carlo(base_model, make_errors: Callable[[int], object], *, realization
         full_spectrum: excite with the full hunting-cycle spectrum (N_e = lcm(Z1, Z2): the mesh harmonics and
             their shaft-order sidebands, what a measured gear spectrum shows; default). False: the paper's
             reduction to options.harmonics mesh harmonics (N_e = 1), 41-48 % of the error's AC energy on Table 1.
-        progress: callback(done, total) after every finished sweep.
+        progress: callback(done, total) after every finished job (a sweep, or both of a realisation).
         pool_startup_s: see run_jobs (0: always use the worker pool when workers > 1).
+        join_directions: with both directions, run them as one job, the backward sweep joined to the forward one
+            (solver.sweep's join: a speed whose backward lead-in reaches the forward orbit takes its record, so
+            outside hysteresis loops the two directions agree exactly). Where a response is not periodic its
+            window depends on the start to the last bit, so after such a stretch the backward branch may settle
+            on another of coexisting attractors than an independent backward sweep would: False runs every sweep
+            on its own.
     """
     n, seed, directions, speeds = checked_inputs(realizations, seed, directions, speeds)
     seeds = np.arange(seed, seed + n, dtype=np.int64)
     models, sets = realisation_models(base_model, make_errors, seeds, full_spectrum=full_spectrum)
-    jobs = [SweepJob(i, models[i], tuple(speeds.tolist()), d, options) for i in range(n) for d in directions]
+    # both directions of a realisation in one job, the backward sweep joined to the forward one (solver.sweep's
+    # join: where the backward lead-in reaches the forward orbit it takes its record; 0.93 → 0.22-0.37 s a backward
+    # sweep of Table 1's full spectrum); join_directions=False: every sweep on its own
+    pair = join_directions and set(directions) == set(DIRECTIONS)
+    per_job = [BOTH] if pair else list(directions)
+    jobs = [SweepJob(i, models[i], tuple(speeds.tolist()), d, options) for i in range(n) for d in per_job]
     results = run_jobs(jobs, workers=workers, scheduler=scheduler, progress=progress, pool_startup_s=pool_startup_s)
     shape = (n, len(directions), speeds.size)
     arrays = {k: np.empty(shape, dtype=np.int64 if k == "period" else float)
               for k in ("max", "min", "free", "backside", "period")}
-    for job, r in zip(jobs, results):
-        d = directions.index(job.direction)
+    for r in (one for got in results for one in (got if isinstance(got, list) else [got])):
+        d = directions.index(r["direction"])
         for k in arrays:
-            arrays[k][job.realisation, d] = r[k]
+            arrays[k][r["realisation"], d] = r[k]
     return MonteCarloResult(seeds=seeds, speeds=speeds, directions=directions, max_x=arrays["max"],
                             min_x=arrays["min"], free_fraction=arrays["free"], backside_fraction=arrays["backside"],
                             period=arrays["period"], rms_m=np.array([es.rms_m for es in sets]),
