@@ -49,13 +49,15 @@ JOINED = 5  # hunting_solve's status code of a lead-in that joined the other dir
 
 
 @njit(**JIT)
-def prepare_long(par, ipar, kd, kb, G, g0, g1, s2, s1):
+def prepare_long(par, ipar, kd, kb, G, g0, g1, s2, s1, drive=True):
     """Tables of a long forcing period from speed-independent ones (integrator.base_for: ē'' = s2·G, G step-major
     as coefficients.second_derivative_step_major makes it; ē = g0, ē' = s1·g1; s2 = Ω², as switching.coarse_offset
     assumes): A (3, N(m+1), 4) as prepare_from; B (3, N·N_e, 2) the coarse offsets of drive contact only (B[2]);
     E (N·N_e, 2) = (ē, ē') on the coarse grid;
     W (3, N·m, 6) the sub-step offset weights (rk4._weights); F (3, N(2m+2), 2) the factors b_κ and C of every
-    regime's coarse offsets (switching.coarse_offset)."""
+    regime's coarse offsets (switching.coarse_offset). drive=False leaves B[2] to be filled a block of mesh periods
+    at a time (_drive_block, hunting_solve's `pending`): a sweep's lead-in that joins the other direction's orbit
+    needs a few dozen of its N_e mesh periods."""
     c, load, h, psi = par[0], par[1], par[3], par[5]
     n, ne, m = ipar[0], ipar[1], ipar[2]
     nf = n * ne
@@ -115,27 +117,36 @@ def prepare_long(par, ipar, kd, kb, G, g0, g1, s2, s1):
                 F[r, n + kk * (2 * m + 1) + j, 0] = C[r, kk, j, 0]
                 F[r, n + kk * (2 * m + 1) + j, 1] = C[r, kk, j, 1]
     B = np.empty((3, nf, 2))  # rows of regimes 0 and 1 (backside, free flight) are not filled: see F
-    _drive_offsets(B, F, G, n, m, ne, s2)
+    if drive:
+        _drive_block(B, _drive_columns(F, n, m), F, G, n, m, ne, s2, 0, ne)
     return A, B, E, W, F
 
 
 @njit(**JIT)
-def _drive_offsets(B, F, G, n, m, ne, s2):
-    """B[2] ← the drive-contact coarse offsets from their factors F and the step-major samples G, a mesh period at
-    a time: for each sample j, the N steps' products are added side by side (a loop that vectorises), each step's
-    sum in the order switching.coarse_offset uses (the same bits). One step after the other, the table took
-    ~12 ns a step of waiting on each sum's chain of dependent multiply-adds."""
+def _drive_columns(F, n, m):
+    """(2, 2m + 1, N): drive contact's factors C_j of every step of a mesh period, sample by sample (_drive_block)."""
     w = 2 * m + 1
-    nf = n * ne
-    cz = np.empty((w, n))
-    cv = np.empty((w, n))
+    c = np.empty((2, w, n))
     for kk in range(n):
         for j in range(w):
-            cz[j, kk] = F[2, n + kk * w + j, 0]
-            cv[j, kk] = F[2, n + kk * w + j, 1]
+            c[0, j, kk] = F[2, n + kk * w + j, 0]
+            c[1, j, kk] = F[2, n + kk * w + j, 1]
+    return c
+
+
+@njit(**JIT)
+def _drive_block(B, cols, F, G, n, m, ne, s2, p0, p1):
+    """B[2] ← the drive-contact coarse offsets of mesh periods p0 … p1 − 1 from their factors F (cols:
+    _drive_columns) and the step-major samples G, a mesh period at a time: for each sample j, the N steps'
+    products are added side by side (a loop that vectorises), each step's sum in the order switching.coarse_offset
+    uses (the same bits). One step after the other, the table took ~12 ns a step of waiting on each sum's chain of
+    dependent multiply-adds."""
+    w = 2 * m + 1
+    nf = n * ne
+    cz, cv = cols[0], cols[1]
     az = np.empty(n)
     av = np.empty(n)
-    for p in range(ne):
+    for p in range(p0, p1):
         base = p * n
         az[:] = 0.0
         av[:] = 0.0
@@ -206,42 +217,26 @@ def lead_periods(A, par, ipar, tol, rate):
 
 
 @njit(**HOT)
-def _lead_in(z, v, periods, A, B, E, J, dur, par, ipar, ka, kp, ea, ep, lz, join_px, join_pv):
-    """(z, v, mesh periods run, joined) after `periods` mesh periods ending at forcing phase 0 (no record; J, dur
-    only as work space).
-
-    join_px, join_pv: x̄, x̄' at the N_e mesh-period starts of a periodic orbit of this speed, the other sweep
-    direction's record (fewer samples: none). Every JOIN_EVERY mesh periods the trajectory's distance from it is
-    measured (scaled as hunting_solve's closure); the lead-in stops early, joined, once that distance is below
-    JOIN_TOL and shrinking (see hunting_solve)."""
-    n, ne = ipar[0], ipar[1]
-    nf = n * ne
-    kf = nf - periods * n
-    r = regime_of(z)
+def _lead_in(z, v, r, first, periods, A, B, J, dur, par, ipar, ka, kp, ea, ep, lz):
+    """(z, v, r) after `periods` mesh periods from the start of mesh period `first` (no record; J, dur only as work
+    space; hunting_solve runs the lead-in in blocks of mesh periods through this)."""
+    n = ipar[0]
+    kf = first * n
     smooth = par[4] > 0.0
-    check = join_px.size >= ne
-    sx, sv, last = 1.0, 1.0, np.inf
-    if check:  # (loops: this kernel allocates nothing)
-        sx, sv = 1e-12, 0.0
-        for k in range(ne):
-            sx, sv = max(sx, abs(join_px[k])), max(sv, abs(join_pv[k]))
-        sv = max(sv, 1e-3 * sx * par[2])
-    for p in range(periods):
-        for _ in range(n):
-            if smooth:
-                z, v = step_smooth(z, v, kf, False, J, dur, par, ipar, ka, kp, ea, ep, lz)
-            else:
-                z, v, r, nc = step_exact(z, v, r, kf, A, B, False, J, dur, par, ipar, ka, kp, ea, ep, lz)
-            kf += 1
-        if check and (p + 1) % JOIN_EVERY == 0:
-            k = (kf // n) % ne  # the mesh period starting now
-            dist = max(abs(z + E[k * n, 0] - join_px[k]) / sx, abs(v + E[k * n, 1] - join_pv[k]) / sv)
-            if dist < JOIN_TOL and dist < last:
-                dur[:] = 0.0
-                return z, v, p + 1, True
-            last = dist
-    dur[:] = 0.0
-    return z, v, periods, False
+    for _ in range(periods * n):
+        if smooth:
+            z, v = step_smooth(z, v, kf, False, J, dur, par, ipar, ka, kp, ea, ep, lz)
+            r = regime_of(z)
+        else:
+            z, v, r, nc = step_exact(z, v, r, kf, A, B, False, J, dur, par, ipar, ka, kp, ea, ep, lz)
+        kf += 1
+    return z, v, r
+
+
+@njit(**JIT)
+def _join_distance(z, v, k, E, n, join_px, join_pv, sx, sv):
+    """Scaled distance of (z, v) at the start of mesh period k from the orbit of join_px, join_pv (as _closure)."""
+    return max(abs(z + E[k * n, 0] - join_px[k]) / sx, abs(v + E[k * n, 1] - join_pv[k]) / sv)
 
 
 # Where the lead-in starts (hunting_solve's lead_from): nowhere (the given state is at forcing phase 0 and is kept:
@@ -253,7 +248,7 @@ LEAD_NONE, LEAD_GIVEN, LEAD_RECORD = 0, 1, 2
 
 @njit(**JIT)
 def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton, newton_start, hist, hz, hv, hc,
-                  px, pv, stats, dur, decay, lead_from, lead_px, lead_pv, lead_om, join_px, join_pv):
+                  px, pv, stats, dur, decay, lead_from, lead_px, lead_pv, lead_om, join_px, join_pv, pending):
     """Transient and steady record of a long forcing period (module docstring).
 
     Fills the record (px, pv: N_e + 1 Poincaré samples; hz, hv, hc when hist; stats; dur) and returns
@@ -268,7 +263,8 @@ def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton
     record the caller has. Assumption: a trajectory within 1e-5 (scaled) of a periodic orbit that a plain
     transient reached, and approaching it, converges to it (the orbit attracts; no other attractor lies that
     close). Where the two directions' responses differ (hysteresis) the distance stays O(1) and the speed is
-    solved as without it."""
+    solved as without it. pending: B[2] is not filled yet (prepare_long(drive=False)); its blocks are filled as the
+    lead-in reaches them, the rest before the first record."""
     n, ne = ipar[0], ipar[1]
     om = par[2]
     J = np.empty(4)
@@ -283,10 +279,30 @@ def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton
             vk = lead_pv[k] - E[k * n, 1] * lead_om / om
             if math.isfinite(zk) and math.isfinite(vk):
                 z, v = zk, vk
-        z, v, run, joined = _lead_in(z, v, pre, A, B, E, J, dur, par, ipar, ka, kp, ea, ep, lz, join_px, join_pv)
-        if joined:
-            return z, v, run, ne, JOINED
+        first = ne - pre
+        check = join_px.size >= ne
+        cols = _drive_columns(lz[5], n, ipar[2]) if pending else np.empty((2, 1, 1))
+        sx = max(np.max(np.abs(join_px[:ne])), 1e-12) if check else 1.0
+        sv = max(np.max(np.abs(join_pv[:ne])), 1e-3 * sx * om) if check else 1.0
+        r, done, last = regime_of(z), 0, np.inf
+        while done < pre:  # in blocks of JOIN_EVERY mesh periods where a block matters (its offsets, a join test)
+            block = min(JOIN_EVERY if (check or pending) else pre, pre - done)
+            if pending:
+                _drive_block(B, cols, lz[5], lz[1], n, ipar[2], ne, om * om, first + done, first + done + block)
+            z, v, r = _lead_in(z, v, r, first + done, block, A, B, J, dur, par, ipar, ka, kp, ea, ep, lz)
+            done += block
+            if check and block == JOIN_EVERY:
+                dist = _join_distance(z, v, (first + done) % ne, E, n, join_px, join_pv, sx, sv)
+                if dist < JOIN_TOL and dist < last:
+                    dur[:] = 0.0
+                    return z, v, done, ne, JOINED
+                last = dist
+        dur[:] = 0.0
+        if pending:
+            _drive_block(B, cols, lz[5], lz[1], n, ipar[2], ne, om * om, 0, first)
         start = pre
+    elif pending:
+        _drive_block(B, _drive_columns(lz[5], n, ipar[2]), lz[5], lz[1], n, ipar[2], ne, om * om, 0, ne)
     while True:
         J[0], J[1], J[2], J[3] = 1.0, 0.0, 0.0, 1.0
         dur[:] = 0.0

@@ -176,14 +176,15 @@ def solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, long, base, cap, tol, p
     hv = np.empty(1)
     hc = np.empty(1, dtype=np.int8)
     if long:  # a long forcing period: coarse tables, transient of about one period
-        A, B, E, W, F = prepare_long(par, ipar, base[0], base[1], base[2], base[3], base[4], om * om, om)
+        # the drive offsets are filled as the lead-in and the record reach them (hunting_solve's pending)
+        A, B, E, W, F = prepare_long(par, ipar, base[0], base[1], base[2], base[3], base[4], om * om, om, False)
         lz = (W, base[2], base[0], base[1], base[5], F)
         nrec = ne
         rpx = np.empty(nrec + 1)
         rpv = np.empty(nrec + 1)
         z, v, nt, p, status = hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton,
                                             newton_start, False, hz, hv, hc, rpx, rpv, stats, dur, decay,
-                                            lead_from, lead_px, lead_pv, lead_om, join_px, join_pv)
+                                            lead_from, lead_px, lead_pv, lead_om, join_px, join_pv, True)
         if status == JOINED:
             return z, v, nt, p, status, nrec
     else:

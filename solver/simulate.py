@@ -115,7 +115,7 @@ def simulate(model: Model, speed: float, *, initial_state=None, options: SolverO
         zf, vf, nt, p, code = hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, options.tol,
                                             options.newton, options.newton_start, True, hz, hv, hc, rpx, rpv, stats,
                                             dur, np.zeros(1), LEAD_NONE if initial_state is not None else LEAD_GIVEN,
-                                            rpx, rpv, speed, px, px)  # no other direction to join
+                                            rpx, rpv, speed, px, px, False)  # nothing to join; B filled
         p, code = int(p), int(code)
         if nrec > ne:  # the rest of a longer record: the forcing periods after the first, from its end
             zf, vf = _record_more(zf, vf, ne, nrec, A, B, E, par, ipar, ka, kp, ea, ep, lz, hz, hv, hc, rpx, rpv,
