@@ -55,6 +55,21 @@ def test_pool_gives_the_same_map():
     assert np.array_equal(one.max_x, two.max_x, equal_nan=True) and np.array_equal(one.k_v, two.k_v, equal_nan=True)
 
 
+def test_joined_directions_give_the_independent_map():
+    """Whole spectrum: the backward sweeps joined to the forward ones (and K_v taken over where a backward speed
+    ends in the forward final state) against every sweep on its own: the same statuses, max x̄ and K_v to 1e-9 at
+    every cell periodic in both."""
+    case = CASE.replace(error_source="generated", seed=0)
+    speeds = np.linspace(0.8, 1.6, 12)
+    joined = operating_map(case, [470.0], speeds, full_spectrum=True, workers=1)
+    alone = operating_map(case, [470.0], speeds, full_spectrum=True, workers=1, join_directions=False)
+    assert np.array_equal(joined.status, alone.status)
+    periodic = alone.status == "periodic"
+    assert periodic[:, 1].sum() >= 10
+    for got, want in ((joined.max_x, alone.max_x), (joined.k_v, alone.k_v)):
+        assert np.all(np.abs(got[periodic] - want[periodic]) <= 1e-9 * np.abs(want[periodic]))
+
+
 def test_parse_range():
     assert np.allclose(parse_range("--torque", "50:600:40"), np.linspace(50, 600, 40))
     assert np.allclose(parse_range("--torque", "470"), [470.0])

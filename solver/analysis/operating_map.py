@@ -97,6 +97,8 @@ def run_map_job(job: MapJob) -> dict:
     # speed by speed, both directions in turn: K_v's record needs the speed's tables, which integrator.tables
     # keeps for a few recent speeds, so the second direction finds them (direction by direction, every speed's
     # were built twice: a third of a mesh-harmonic map's time)
+    done: dict = {}  # (speed, final state, period) -> K_v: a backward speed that joined the forward orbit ends
+    # in the forward's final state (solver.sweep's join), and the record from the same state is the same record
     for j in range(speeds.size):
         for d, (res, order) in enumerate(zip(runs, orders)):
             i = order[j]
@@ -108,8 +110,11 @@ def run_map_job(job: MapJob) -> dict:
                 continue
             contact = _CONTACT.get(classify_fractions(res.contact_fraction[i]), 0)
             out["regime"][d, j] = REGIMES.index("chaotic") if st == "not_periodic" else contact
-            k_v = _steady_force_peak(model, float(res.speed[i]), res.final_state[i], int(res.period[i]),
-                                     job.options, kappa_grid)
+            key = (float(res.speed[i]), float(res.final_state[i][0]), float(res.final_state[i][1]), int(res.period[i]))
+            k_v = done.get(key)
+            if k_v is None:
+                k_v = done[key] = _steady_force_peak(model, key[0], res.final_state[i], key[3], job.options,
+                                                     kappa_grid)
             if math.isnan(k_v):  # the sweep's record was bounded, the one after it is not: a growing response
                 out["status"][d, j], out["regime"][d, j] = "unbounded", REGIMES.index("unbounded")
                 out["max"][d, j] = out["min"][d, j] = np.nan
