@@ -84,6 +84,15 @@ def _second_derivative(et, j, h0, h1, h2, h3, h4, h5):
 
 
 @njit(inline="always", **HOT)
+def node_second_derivative(e2t, w, k, h0, h1, h2, h3, h4, h5):
+    """ē'' in node interval k at the quintic Hermite weights h (_quintic_basis) from e2t, the node table's
+    d²ē/du², d³ē/du³, d⁴ē/du⁴ scaled to τ and stored as three rows of w = nodes + 1 values one after the other
+    (integrator.base_for's step_samples): the tables of a long forcing period read ē'' within a step from here."""
+    return (h0 * e2t[k] + h1 * e2t[w + k] + h2 * e2t[2 * w + k]
+            + h3 * e2t[k + 1] + h4 * e2t[w + k + 1] + h5 * e2t[2 * w + k + 1])
+
+
+@njit(inline="always", **HOT)
 def second_derivative_interp(t, om, ne, et):
     """ē''(t) alone from the node table et: error_interp's third value (the same sum, so the same bits) without
     its ē and ē', which a crossing's partial RK4 steps do not use."""

@@ -27,7 +27,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .coefficients import regime_of
+from .coefficients import _quintic_basis, regime_of
 from .jit import HOT, JIT
 from .rk4 import _weights, rk4_affine
 from .steady import DIVERGENCE_BOUND, record
@@ -49,13 +49,15 @@ JOINED = 5  # hunting_solve's status code of a lead-in that joined the other dir
 
 
 @njit(**JIT)
-def prepare_long(par, ipar, kd, kb, G, g0, g1, s2, s1, drive=True):
-    """Tables of a long forcing period from speed-independent ones (integrator.base_for: ē'' = s2·G, G step-major
-    as coefficients.second_derivative_step_major makes it; ē = g0, ē' = s1·g1; s2 = Ω², as switching.coarse_offset
-    assumes): A (3, N(m+1), 4) as prepare_from; B (3, N·N_e, 2) the coarse offsets of drive contact only (B[2]);
-    E (N·N_e, 2) = (ē, ē') on the coarse grid;
-    W (3, N·m, 6) the sub-step offset weights (rk4._weights); F (3, N(2m+2), 2) the factors b_κ and C of every
-    regime's coarse offsets (switching.coarse_offset). drive=False leaves B[2] to be filled a block of mesh periods
+def prepare_long(par, ipar, kd, kb, e2t, g0, g1, s2, s1, drive=True):
+    """Tables of a long forcing period from speed-independent ones (integrator.base_for with step_samples: ē'' =
+    s2·(the node interpolation of e2t), coefficients.node_second_derivative; ē = g0, ē' = s1·g1; s2 = Ω², as
+    switching.coarse_offset assumes): A (3, N(m+1), 4) as prepare_from; B (3, N·N_e, 2) the coarse offsets of drive
+    contact only (B[2]); E (N·N_e, 2) = (ē, ē') on the coarse grid; W (3, N·m, 6) the sub-step offset weights
+    (rk4._weights); F (3, 7N, 2) the factors of every regime's coarse offsets: b_κ in rows 0…N−1, then D_c for
+    c = 0…5 step by step (switching.coarse_offset). A step's offset is linear in its 2m + 1 samples of ē'',
+    b = b_κ − Σ_j C_j ē''_j, and each sample is the quintic Hermite combination of the six node values around the
+    step, so b = b_κ − s2·Σ_c D_c·e2t_c with D_c = Σ_j C_j·h_c(j/2m): six multiply-adds from the node table. drive=False leaves B[2] to be filled a block of mesh periods
     at a time (_drive_block, hunting_solve's `pending`): a sweep's lead-in that joins the other direction's orbit
     needs a few dozen of its N_e mesh periods."""
     c, load, h, psi = par[0], par[1], par[3], par[5]
@@ -107,42 +109,44 @@ def prepare_long(par, ipar, kd, kb, G, g0, g1, s2, s1, drive=True):
                 bk[r, kk, 1] += C[r, kk, j, 1] * f
     # The drive-contact offsets are tabulated (most steps of a gear's response are in contact); the free-flight
     # and backside ones are computed when a step needs them (switching.coarse_offset) from their factors F: b_κ in
-    # rows 0…N−1, then C row by row. A table of all 3·N·N_e offsets took 3-5 ms a speed, more than the record's
-    # steps; computing every offset at its step instead made a contact step 4x slower (a 9-term dependency chain).
-    F = np.empty((3, n * (2 * m + 2), 2))
+    # rows 0…N−1, then D_c step by step. A table of all 3·N·N_e offsets took 3-5 ms a speed, more than the record's
+    # steps; computing every offset at its step instead made a contact step 4x slower (a chain of multiply-adds).
+    F = np.zeros((3, 7 * n, 2))
+    for j in range(2 * m + 1):
+        h = _quintic_basis(j / (2 * m))
+        for r in range(3):
+            for kk in range(n):
+                for c in range(6):
+                    F[r, n + 6 * kk + c, 0] += C[r, kk, j, 0] * h[c]
+                    F[r, n + 6 * kk + c, 1] += C[r, kk, j, 1] * h[c]
     for r in range(3):
         for kk in range(n):
             F[r, kk, 0], F[r, kk, 1] = bk[r, kk, 0], bk[r, kk, 1]
-            for j in range(2 * m + 1):
-                F[r, n + kk * (2 * m + 1) + j, 0] = C[r, kk, j, 0]
-                F[r, n + kk * (2 * m + 1) + j, 1] = C[r, kk, j, 1]
     B = np.empty((3, nf, 2))  # rows of regimes 0 and 1 (backside, free flight) are not filled: see F
     if drive:
-        _drive_block(B, _drive_columns(F, n, m), F, G, n, m, ne, s2, 0, ne)
+        _drive_block(B, _drive_columns(F, n), F, e2t, n, ne, s2, 0, ne)
     return A, B, E, W, F
 
 
 @njit(**JIT)
-def _drive_columns(F, n, m):
-    """(2, 2m + 1, N): drive contact's factors C_j of every step of a mesh period, sample by sample (_drive_block)."""
-    w = 2 * m + 1
-    c = np.empty((2, w, n))
+def _drive_columns(F, n):
+    """(2, 6, N): drive contact's factors D_c of every step of a mesh period, node value by node value
+    (_drive_block)."""
+    c = np.empty((2, 6, n))
     for kk in range(n):
-        for j in range(w):
-            c[0, j, kk] = F[2, n + kk * w + j, 0]
-            c[1, j, kk] = F[2, n + kk * w + j, 1]
+        for j in range(6):
+            c[0, j, kk] = F[2, n + 6 * kk + j, 0]
+            c[1, j, kk] = F[2, n + 6 * kk + j, 1]
     return c
 
 
 @njit(**JIT)
-def _drive_block(B, cols, F, G, n, m, ne, s2, p0, p1):
+def _drive_block(B, cols, F, e2t, n, ne, s2, p0, p1):
     """B[2] ← the drive-contact coarse offsets of mesh periods p0 … p1 − 1 from their factors F (cols:
-    _drive_columns) and the step-major samples G, a mesh period at a time: for each sample j, the N steps'
+    _drive_columns) and the node rows e2t, a mesh period at a time: for each of the six node values, the N steps'
     products are added side by side (a loop that vectorises), each step's sum in the order switching.coarse_offset
     uses (the same bits). One step after the other, the table took ~12 ns a step of waiting on each sum's chain of
     dependent multiply-adds."""
-    w = 2 * m + 1
-    nf = n * ne
     cz, cv = cols[0], cols[1]
     az = np.empty(n)
     av = np.empty(n)
@@ -150,8 +154,9 @@ def _drive_block(B, cols, F, G, n, m, ne, s2, p0, p1):
         base = p * n
         az[:] = 0.0
         av[:] = 0.0
-        for j in range(w):
-            gj = G[j * nf + base:j * nf + base + n]
+        for j in range(6):  # node values: d²ē, d³ē, d⁴ē at the step's start (j < 3), then at its end
+            off = (j % 3) * (n * ne + 1) + base + (1 if j >= 3 else 0)
+            gj = e2t[off:off + n]
             czj = cz[j]
             cvj = cv[j]
             for kk in range(n):
@@ -281,14 +286,14 @@ def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton
                 z, v = zk, vk
         first = ne - pre
         check = join_px.size >= ne
-        cols = _drive_columns(lz[5], n, ipar[2]) if pending else np.empty((2, 1, 1))
+        cols = _drive_columns(lz[5], n) if pending else np.empty((2, 1, 1))
         sx = max(np.max(np.abs(join_px[:ne])), 1e-12) if check else 1.0
         sv = max(np.max(np.abs(join_pv[:ne])), 1e-3 * sx * om) if check else 1.0
         r, done, last = regime_of(z), 0, np.inf
         while done < pre:  # in blocks of JOIN_EVERY mesh periods where a block matters (its offsets, a join test)
             block = min(JOIN_EVERY if (check or pending) else pre, pre - done)
             if pending:
-                _drive_block(B, cols, lz[5], lz[1], n, ipar[2], ne, om * om, first + done, first + done + block)
+                _drive_block(B, cols, lz[5], lz[1], n, ne, om * om, first + done, first + done + block)
             z, v, r = _lead_in(z, v, r, first + done, block, A, B, J, dur, par, ipar, ka, kp, ea, ep, lz)
             done += block
             if check and block == JOIN_EVERY:
@@ -299,10 +304,10 @@ def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton
                 last = dist
         dur[:] = 0.0
         if pending:
-            _drive_block(B, cols, lz[5], lz[1], n, ipar[2], ne, om * om, 0, first)
+            _drive_block(B, cols, lz[5], lz[1], n, ne, om * om, 0, first)
         start = pre
     elif pending:
-        _drive_block(B, _drive_columns(lz[5], n, ipar[2]), lz[5], lz[1], n, ipar[2], ne, om * om, 0, ne)
+        _drive_block(B, _drive_columns(lz[5], n), lz[5], lz[1], n, ne, om * om, 0, ne)
     while True:
         J[0], J[1], J[2], J[3] = 1.0, 0.0, 0.0, 1.0
         dur[:] = 0.0

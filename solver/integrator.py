@@ -25,7 +25,7 @@ import numpy as np
 
 # noqa F401: re-exported, the kernels' public names
 from .coefficients import (coefs_at, error_at, regime_of, second_derivative_samples,  # noqa: F401
-                           second_derivative_step_major)
+                           second_derivative_step_major)  # step-major: tests compare against it
 from .jit import HOT, JIT  # noqa: F401
 from .hunting import LONG_PERIOD, prepare_long
 from .rk4 import affine_onfly, base_tables, prepare, prepare_from, rk4_affine  # noqa: F401
@@ -64,8 +64,10 @@ def base_for(model, n: int, packed, step_samples: bool = False) -> tuple:
     every harmonic is independent of Ω. et: the error's node table for off-grid values (coefficients.error_interp),
     d^k ē/du^k for k = 0…4 on the coarse grid of a long forcing period (u in coarse steps), else one row (none).
     g2 is in time order (2m·N·N_e + 1 samples); with step_samples (the tables of a long forcing period,
-    hunting.prepare_long) it is step-major instead (coefficients.second_derivative_step_major: (2m + 1)·N·N_e
-    samples)."""
+    hunting.prepare_long) it is instead the node table's d²ē/du², d³ē/du³, d⁴ē/du⁴ in τ units (× (N/2π)²) as
+    three contiguous rows of N·N_e + 1, one after the other (1-D, as g2 in time order), from which the tables interpolate ē'' within a step
+    (coefficients.node_second_derivative): 2.8 MB for cnh-28-43 instead of 8.3 MB of samples, which every speed's
+    tables and every free-flight step read (two sweeps on two cores slowed each other by ~30 % on them)."""
     par, ipar, ka, kp, ea, ep = packed
     m, ne = int(ipar[2]), int(ipar[1])
     key = (model, n, m, step_samples)
@@ -84,7 +86,7 @@ def base_for(model, n: int, packed, step_samples: bool = False) -> tuple:
         et = error_nodes(ea, ep, nf)
         per_rad = n / (2.0 * np.pi)
         if step_samples:
-            g2 = second_derivative_step_major(et, m, per_rad ** 2)
+            g2 = (et[:, 2:5] * per_rad ** 2).T.ravel()
         else:
             g2 = second_derivative_samples(et, 2 * m) * per_rad ** 2
         g0, g1 = et[:-1, 0].copy(), et[:-1, 1] * per_rad

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .coefficients import _harmonic_table, regime_coefs, regime_force
+from .coefficients import _harmonic_table, _quintic_basis, node_second_derivative, regime_coefs, regime_force
 from .jit import HOT, JIT
 
 
@@ -183,23 +183,32 @@ def prepare_from(par, ipar, kd, kb, g2, g0, g1, s2, s1):
     return A, B, E
 
 
+@njit(inline="always", **HOT)
+def _sample(e2t, w, k, th):
+    """ē'' (per Ω²) at fraction th of coarse step k from the node rows e2t (w values a row)."""
+    h0, h1, h2, h3, h4, h5 = _quintic_basis(th)
+    return node_second_derivative(e2t, w, k, h0, h1, h2, h3, h4, h5)
+
+
 @njit(**HOT)
 def sub_offset(rr, kf, i, B, lz, par, ipar):
     """Offset (b_z, b_v) of RK4 sub-step i of coarse step kf in regime rr − 1.
 
     From B's sub-step rows when it has them (prepare_from); tables of a long forcing period keep coarse rows only
-    (prepare_long) and the offset is W·(f0, f½, f1) from lz = (W, G, κ_d, κ_b, et, F), G the ē'' samples by their
-    place in the step (coefficients.second_derivative_step_major): the same products in the same order as
-    prepare_from, so both give the same bits."""
+    (prepare_long) and the offset is W·(f0, f½, f1) from lz = (W, e2t, κ_d, κ_b, et, F), the ē'' samples of the
+    sub-step interpolated from the node rows e2t (coefficients.node_second_derivative: the same sums as prepare_from's
+    samples, from node values scaled before instead of after)."""
     n, ne, m = ipar[0], ipar[1], ipar[2]
     nf = n * ne
     if B.shape[1] > nf:
         q = nf + kf * m + i
         return B[rr, q, 0], B[rr, q, 1]
-    W, G, kd, kb = lz[0], lz[1], lz[2], lz[3]
+    W, e2t, kd, kb = lz[0], lz[1], lz[2], lz[3]
     w = W[rr, (kf % n) * m + i]
     jk = (2 * (kf * m + i)) % (2 * n * m)
-    g0, gh, g1 = G[2 * i * nf + kf], G[(2 * i + 1) * nf + kf], G[(2 * i + 2) * nf + kf]
+    g0 = _sample(e2t, nf + 1, kf, (2 * i) / (2 * m))
+    gh = _sample(e2t, nf + 1, kf, (2 * i + 1) / (2 * m))
+    g1 = _sample(e2t, nf + 1, kf, (2 * i + 2) / (2 * m))
     s2, load = par[2] * par[2], par[1]
     if rr == 2:
         f0, fh, f1 = (load - s2 * g0 + 0.5 * kd[jk], load - s2 * gh + 0.5 * kd[jk + 1],

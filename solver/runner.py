@@ -23,7 +23,7 @@ from .switching import step_exact
 
 @njit(**JIT)
 def no_lazy():
-    """The lazy-table bundle (W, g2, κ_d, κ_b, et, F) of tables that store their sub-step rows and every coarse
+    """The lazy-table bundle (W, e2t, κ_d, κ_b, et, F) of tables that store their sub-step rows and every coarse
     offset, and sum the error's harmonics off the grid (rk4.sub_offset, coefficients.error_interp,
     switching.coarse_offset): empty arrays of the right types."""
     return np.zeros((3, 1, 6)), np.zeros(1), np.zeros(1), np.zeros(1), np.zeros((1, 5)), np.zeros((3, 1, 2))

@@ -77,16 +77,18 @@ def _hermite_root(p0, m0, p1, m1, zb, hi):
 
 
 @njit(inline="always", **HOT)
-def coarse_offset(r, kf, F, G, n, m, nf, s2):
+def coarse_offset(r, kf, F, e2t, n, nf, s2):
     """Offset (b_z, b_v) of coarse step kf in regime r − 1 from the factors F of a long forcing period
-    (hunting.prepare_long: b_κ in rows 0…N−1, then C_j row by row) and the speed-independent ē'' samples G (ē'' =
-    s2·G; G[j·nf + k] is sample j of step k, coefficients.second_derivative_step_major): b = b_κ − s2·Σ_j C_j·G_j
-    over the step's 2m + 1 samples."""
+    (hunting.prepare_long: b_κ in rows 0…N−1, then D_c step by step) and the speed-independent node rows e2t
+    (integrator.base_for: ē'' = s2·their quintic Hermite interpolation): b = b_κ − s2·Σ_c D_c·e2t_c over the six
+    node values around the step, in hunting._drive_block's order (the same bits as its table); nf + 1 values a
+    row of e2t."""
     kk = kf % n
-    q = n + kk * (2 * m + 1)
+    q = n + 6 * kk
     sz, sv = 0.0, 0.0
-    for j in range(2 * m + 1):
-        g = G[j * nf + kf]
+    w = nf + 1
+    for j in range(6):
+        g = e2t[(j % 3) * w + kf + (1 if j >= 3 else 0)]
         sz += F[r, q + j, 0] * g
         sv += F[r, q + j, 1] * g
     return F[r, kk, 0] - s2 * sz, F[r, kk, 1] - s2 * sv
@@ -109,7 +111,7 @@ def step_exact(z, v, r, kf, A, B, jac, J, dur, par, ipar, ka, kp, ea, ep, lz):
     if rr == 2 or lz[5].shape[1] == 1:
         bz, bv = B[rr, kf, 0], B[rr, kf, 1]
     else:  # a long forcing period tabulates drive contact only (hunting.prepare_long)
-        bz, bv = coarse_offset(rr, kf, lz[5], lz[1], ipar[0], ipar[2], ipar[0] * ipar[1], par[2] * par[2])
+        bz, bv = coarse_offset(rr, kf, lz[5], lz[1], ipar[0], ipar[0] * ipar[1], par[2] * par[2])
     z1 = a0 * z + a1 * v + bz
     v1 = a2 * z + a3 * v + bv
     inside = (r == 1 and z1 > 0.5) or (r == -1 and z1 < -0.5) or (r == 0 and -0.5 <= z1 <= 0.5)

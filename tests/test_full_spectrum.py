@@ -59,7 +59,7 @@ def test_error_interpolation_matches_the_harmonic_sums():
 
 def test_coarse_tables_equal_the_full_ones():
     """prepare_long's coarse maps and offsets are prepare_from's: drive contact's tabulated, the other regimes'
-    from their factors on demand; its on-demand sub-step offsets are the same bits."""
+    from their factors on demand (the same bits as the table); its on-demand sub-step offsets to round-off."""
     from solver.hunting import prepare_long
     from solver.integrator import base_for
     from solver.rk4 import prepare_from, sub_offset
@@ -74,9 +74,13 @@ def test_coarse_tables_equal_the_full_ones():
     nf = n * model.error_period_mesh_cycles
     m = int(ipar[2])
     G = base_for(model, n, packed, step_samples=True)[2]
-    # step-major: sample j of step k at j·nf + k, the same bits as the samples in time order (2m a step)
-    by_place = np.concatenate([g2[j: j + 2 * m * nf: 2 * m] for j in range(2 * m + 1)])
-    assert np.array_equal(G, by_place) and G.size == (2 * m + 1) * nf
+    # the node rows: interpolated within each step they give the samples in time order (2m a step) to round-off
+    from solver.coefficients import _quintic_basis, node_second_derivative
+    assert G.shape == (3 * (nf + 1),)
+    for k in (0, 7, nf - 1):
+        for j in range(2 * m + 1):
+            got = node_second_derivative(G, nf + 1, k, *_quintic_basis(j / (2 * m)))
+            assert abs(got - g2[2 * m * k + j]) <= 1e-14 * np.abs(g2).max()
     A1, B1, E1, W, F = prepare_long(par, ipar, kd, kb, G, g0, g1, speed ** 2, speed)
     assert np.array_equal(A0[:, n:], A1[:, n:]) and np.array_equal(E0, E1)
     assert np.allclose(A0[:, :n], A1[:, :n], rtol=0, atol=1e-13)
@@ -84,14 +88,15 @@ def test_coarse_tables_equal_the_full_ones():
     scale = np.abs(B0[:, :nf]).max()
     assert np.max(np.abs(B0[2, :nf] - B1[2])) < 1e-13 * scale
     for r in range(3):
-        on_demand = np.array([coarse_offset(r, kf, F, G, n, m, nf, speed ** 2) for kf in range(nf)])
+        on_demand = np.array([coarse_offset(r, kf, F, G, n, nf, speed ** 2) for kf in range(nf)])
         assert np.max(np.abs(B0[r, :nf] - on_demand)) < 1e-13 * scale
     assert np.array_equal(on_demand, B1[2])  # the same products in the same order
     lz = (W, G, kd, kb, et, F)
     for rr in range(3):
         for kf in (0, 1, n + 3, nf - 1):
             for i in range(int(ipar[2])):
-                assert sub_offset(rr, kf, i, B1, lz, par, ipar) == sub_offset(rr, kf, i, B0, lz, par, ipar)
+                got, want = sub_offset(rr, kf, i, B1, lz, par, ipar), sub_offset(rr, kf, i, B0, lz, par, ipar)
+                assert np.allclose(got, want, rtol=0, atol=1e-14 * scale)
 
 
 def test_fast_path_matches_the_general_one_on_a_small_model():
