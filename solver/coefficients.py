@@ -123,27 +123,6 @@ def second_derivative_samples(et, per):
     return out
 
 
-@njit(**JIT)
-def second_derivative_step_major(et, m, scale):
-    """second_derivative_samples(et, 2m)·scale regrouped by their place in the coarse step, without the samples in
-    time order: G[j·rows + k] = sample j of step k (j = 0…2m; a step's last sample is the next one's first, stored
-    twice). The drive offsets (hunting._drive_offsets) read the j-th samples of a mesh period's steps as one
-    contiguous row. The same sums as second_derivative_samples (_second_derivative), so the same bits; once per
-    realisation (writing the samples in time order, then regrouping them, took 10 ms of a 50 ms simulation)."""
-    rows = et.shape[0] - 1
-    per = 2 * m
-    G = np.empty((per + 1) * rows)
-    for i in range(per):
-        th = i / per
-        h0, h1, h2, h3, h4, h5 = _quintic_basis(th)
-        for k in range(rows):
-            G[i * rows + k] = _second_derivative(et, k, h0, h1, h2, h3, h4, h5) * scale
-    for k in range(rows - 1):  # sample 2m of step k is sample 0 of step k + 1
-        G[per * rows + k] = G[k + 1]
-    G[per * rows + rows - 1] = et[rows, 2] * scale  # the period's end
-    return G
-
-
 @njit(**HOT)
 def coefs_at(t, om, ka, kp, psi, ea, ep, ne, et):
     """κ_drive(t), κ_back(t), ē''(t) at local time t, for off-grid points (ē'' from the table et when it has one).

@@ -3,8 +3,10 @@ tables that cost O(N·N_e) multiply-adds, and a transient that converges in abou
 
 Tables (prepare_long). Within a regime one coarse step is s ↦ A s + b with A periodic in the mesh period and b
 linear in the forcing samples f = F ± κ/2 − ē'' at the 2m + 1 half-sub-step points of the step:
-b = b_κ[k mod N] − Σ_j C_j[k mod N]·ē''_j. A, C and b_κ are computed for one mesh period; an offset is then
-2m + 1 multiply-adds per component. Those of drive contact are tabulated for the N·N_e steps; those of free
+b = b_κ[k mod N] − Σ_j C_j[k mod N]·ē''_j. A, C and b_κ are computed for one mesh period. Each sample ē''_j is
+the quintic Hermite interpolation of the six node values of d²ē, d³ē, d⁴ē at the step's ends, so the offset is
+six multiply-adds per component from the node table, b = b_κ − Ω²·Σ_c D_c·e2t_c with D_c = Σ_j C_j·h_c(j/2m)
+(prepare_long). Those of drive contact are tabulated for the N·N_e steps; those of free
 flight and backside contact are computed when a step needs them (switching.coarse_offset), and so are the
 sub-step offsets that only the crossing and turning-point code needs (rk4.sub_offset, from the weights W).
 

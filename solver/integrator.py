@@ -24,8 +24,7 @@ import math
 import numpy as np
 
 # noqa F401: re-exported, the kernels' public names
-from .coefficients import (coefs_at, error_at, regime_of, second_derivative_samples,  # noqa: F401
-                           second_derivative_step_major)  # step-major: tests compare against it
+from .coefficients import coefs_at, error_at, regime_of, second_derivative_samples  # noqa: F401
 from .jit import HOT, JIT  # noqa: F401
 from .hunting import LONG_PERIOD, prepare_long
 from .rk4 import affine_onfly, base_tables, prepare, prepare_from, rk4_affine  # noqa: F401
