@@ -61,19 +61,24 @@ def error_interp(t, om, ne, et):
     du/dτ = Ω·rows/(2π N_e) turns the derivatives back into τ ones. Interpolation error ≈ max|d⁶ē/du⁶|/46080:
     ~1e-9 of ē'' for nodes on the coarse grid of an error resolved as the step choice resolves it.
     """
-    rows = et.shape[0] - 1
-    rate = om * rows / (2.0 * math.pi * ne)
-    u = t * rate
-    j = int(math.floor(u))
-    th = u - j
-    j = j % rows
-    h0, h1, h2, h3, h4, h5 = _quintic_basis(th)
+    j, rate, h0, h1, h2, h3, h4, h5 = _node_place(t, om, ne, et)
     a0, a1, a2, a3, a4 = et[j, 0], et[j, 1], et[j, 2], et[j, 3], et[j, 4]
     b0, b1, b2, b3, b4 = et[j + 1, 0], et[j + 1, 1], et[j + 1, 2], et[j + 1, 3], et[j + 1, 4]
     e0 = h0 * a0 + h1 * a1 + h2 * a2 + h3 * b0 + h4 * b1 + h5 * b2
     e1 = (h0 * a1 + h1 * a2 + h2 * a3 + h3 * b1 + h4 * b2 + h5 * b3) * rate
     e2 = (h0 * a2 + h1 * a3 + h2 * a4 + h3 * b2 + h4 * b3 + h5 * b4) * (rate * rate)
     return e0, e1, e2
+
+
+@njit(inline="always", **HOT)
+def _node_place(t, om, ne, et):
+    """(node interval j, du/dτ, the quintic Hermite weights at the place in it) of local time t in the table et."""
+    rows = et.shape[0] - 1
+    rate = om * rows / (2.0 * math.pi * ne)
+    u = t * rate
+    j = int(math.floor(u))
+    h0, h1, h2, h3, h4, h5 = _quintic_basis(u - j)
+    return j % rows, rate, h0, h1, h2, h3, h4, h5
 
 
 @njit(inline="always", **HOT)
@@ -96,13 +101,7 @@ def node_second_derivative(e2t, w, k, h0, h1, h2, h3, h4, h5):
 def second_derivative_interp(t, om, ne, et):
     """ē''(t) alone from the node table et: error_interp's third value (the same sum, so the same bits) without
     its ē and ē', which a crossing's partial RK4 steps do not use."""
-    rows = et.shape[0] - 1
-    rate = om * rows / (2.0 * math.pi * ne)
-    u = t * rate
-    j = int(math.floor(u))
-    th = u - j
-    j = j % rows
-    h0, h1, h2, h3, h4, h5 = _quintic_basis(th)
+    j, rate, h0, h1, h2, h3, h4, h5 = _node_place(t, om, ne, et)
     return _second_derivative(et, j, h0, h1, h2, h3, h4, h5) * (rate * rate)
 
 
