@@ -59,9 +59,10 @@ def prepare_long(par, ipar, kd, kb, e2t, g0, g1, s2, s1, drive=True):
     (rk4._weights); F (3, 7N, 2) the factors of every regime's coarse offsets: b_κ in rows 0…N−1, then D_c for
     c = 0…5 step by step (switching.coarse_offset). A step's offset is linear in its 2m + 1 samples of ē'',
     b = b_κ − Σ_j C_j ē''_j, and each sample is the quintic Hermite combination of the six node values around the
-    step, so b = b_κ − s2·Σ_c D_c·e2t_c with D_c = Σ_j C_j·h_c(j/2m): six multiply-adds from the node table. drive=False leaves B[2] to be filled a block of mesh periods
-    at a time (_drive_block, hunting_solve's `pending`): a sweep's lead-in that joins the other direction's orbit
-    needs a few dozen of its N_e mesh periods."""
+    step, so b = b_κ − s2·Σ_c D_c·e2t_c with D_c = Σ_j C_j·h_c(j/2m): six multiply-adds from the node table.
+    drive=False leaves B[2] to be filled a block of mesh periods at a time (_drive_block, hunting_solve's
+    `pending`): a sweep's lead-in that joins the other direction's orbit needs a few dozen of its N_e mesh
+    periods."""
     c, load, h, psi = par[0], par[1], par[3], par[5]
     n, ne, m = ipar[0], ipar[1], ipar[2]
     nf = n * ne
@@ -167,6 +168,13 @@ def _drive_block(B, cols, F, e2t, n, ne, s2, p0, p1):
         for kk in range(n):
             B[2, base + kk, 0] = F[2, kk, 0] - s2 * az[kk]
             B[2, base + kk, 1] = F[2, kk, 1] - s2 * av[kk]
+
+
+@njit(**JIT)
+def _scales(px, pv, om):
+    """(sx, sv): the scales of x̄ and x̄' in the closure and join tests, from a record's Poincaré samples."""
+    sx = max(np.max(np.abs(px)), 1e-12)
+    return sx, max(np.max(np.abs(pv)), 1e-3 * sx * om)
 
 
 @njit(**JIT)
@@ -279,6 +287,7 @@ def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton
     next_newton = 0
     start = 0
     pre = lead_periods(A, par, ipar, tol, decay[0]) if lead_from != LEAD_NONE else 0
+    cols = _drive_columns(lz[5], n) if pending else np.empty((2, 1, 1))
     if pre > 0:  # the lead-in: `pre` mesh periods ending at forcing phase 0, then the record
         if lead_from == LEAD_RECORD:
             k = ne - pre  # the mesh period it starts at; E[:, 1] = Ω·(ē' per unit Ω) (prepare_long)
@@ -288,9 +297,7 @@ def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton
                 z, v = zk, vk
         first = ne - pre
         check = join_px.size >= ne
-        cols = _drive_columns(lz[5], n) if pending else np.empty((2, 1, 1))
-        sx = max(np.max(np.abs(join_px[:ne])), 1e-12) if check else 1.0
-        sv = max(np.max(np.abs(join_pv[:ne])), 1e-3 * sx * om) if check else 1.0
+        sx, sv = _scales(join_px[:ne], join_pv[:ne], om) if check else (1.0, 1.0)
         r, done, last = regime_of(z), 0, np.inf
         while done < pre:  # in blocks of JOIN_EVERY mesh periods where a block matters (its offsets, a join test)
             block = min(JOIN_EVERY if (check or pending) else pre, pre - done)
@@ -309,7 +316,7 @@ def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton
             _drive_block(B, cols, lz[5], lz[1], n, ne, om * om, 0, first)
         start = pre
     elif pending:
-        _drive_block(B, _drive_columns(lz[5], n), lz[5], lz[1], n, ne, om * om, 0, ne)
+        _drive_block(B, cols, lz[5], lz[1], n, ne, om * om, 0, ne)
     while True:
         J[0], J[1], J[2], J[3] = 1.0, 0.0, 0.0, 1.0
         dur[:] = 0.0
@@ -317,8 +324,7 @@ def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton
                         True, J)
         if start >= cap or not (abs(z1) < DIVERGENCE_BOUND and abs(v1) < DIVERGENCE_BOUND):
             return z1, v1, start, 0, 3
-        sx = max(np.max(np.abs(px)), 1e-12)
-        sv = max(np.max(np.abs(pv)), 1e-3 * sx * om)
+        sx, sv = _scales(px, pv, om)
         res, dist, rho, dz, dv = _closure(z, v, z1, v1, J, sx, sv)
         decay[0] = rho ** (1.0 / ne) if 0.0 < rho < 1.0 else 0.0
         if res < tol and dist < tol:

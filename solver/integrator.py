@@ -64,8 +64,8 @@ def base_for(model, n: int, packed, step_samples: bool = False) -> tuple:
     d^k ē/du^k for k = 0…4 on the coarse grid of a long forcing period (u in coarse steps), else one row (none).
     g2 is in time order (2m·N·N_e + 1 samples); with step_samples (the tables of a long forcing period,
     hunting.prepare_long) it is instead the node table's d²ē/du², d³ē/du³, d⁴ē/du⁴ in τ units (× (N/2π)²) as
-    three contiguous rows of N·N_e + 1, one after the other (1-D, as g2 in time order), from which the tables interpolate ē'' within a step
-    (coefficients.node_second_derivative): 2.8 MB for cnh-28-43 instead of 8.3 MB of samples, which every speed's
+    three contiguous rows of N·N_e + 1, one after the other (1-D, as g2 in time order), from which the tables
+    interpolate ē'' within a step (coefficients.node_second_derivative): 2.8 MB for cnh-28-43 instead of 8.3 MB of samples, which every speed's
     tables and every free-flight step read (two sweeps on two cores slowed each other by ~30 % on them)."""
     par, ipar, ka, kp, ea, ep = packed
     m, ne = int(ipar[2]), int(ipar[1])

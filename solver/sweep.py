@@ -136,12 +136,26 @@ def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOp
                        steps_per_period=nsteps)
 
 
+def sweep_directions(model: Model, speeds, directions, *, join: bool = True, progress=None,
+                     **kwargs) -> list[SweepResult]:
+    """One sweep per direction, in the order given, with sweep()'s keyword arguments; with join, a backward sweep
+    after the forward one is joined to it (sweep's join). progress(index, done, total): the index-th sweep's."""
+    runs: list[SweepResult] = []
+    for index, direction in enumerate(directions):
+        forward = next((r for r in runs if r.direction == "forward"), None)
+        tick = None if progress is None else (lambda done, total, index=index: progress(index, done, total))
+        runs.append(sweep(model, speeds, direction, progress=tick,
+                          join=forward if (join and direction == "backward") else None, **kwargs))
+    return runs
+
+
 def _joinable(join, sp, direction, width):
     """The kernel's j_* arrays (runner.sweep_kernel) in run order: the other direction's result at each speed of
     sp, and whether its response there is a periodic record that a lead-in may join (none: all False)."""
     n = sp.size
     ok = np.zeros(n, dtype=np.bool_)
-    px, pv = np.full((n, width), np.nan), np.full((n, width), np.nan)
+    cols = 0 if join is None else width  # without a join the kernel reads no sample (j_ok all False)
+    px, pv = np.full((n, cols), np.nan), np.full((n, cols), np.nan)
     out = dict(max=np.full(n, np.nan), min=np.full(n, np.nan), rms=np.full(n, np.nan),
                period=np.zeros(n, np.int64), cf=np.full((n, 3), np.nan), final=np.full((n, 2), np.nan))
     if join is not None:
@@ -150,10 +164,11 @@ def _joinable(join, sp, direction, width):
         speed = np.asarray(join.speed, float)
         if speed.size != n or not np.array_equal(np.sort(speed), np.sort(sp)):
             raise InputError("join", f"must be a sweep over the same {n} speeds")
+        # at[i]: the index in join of sp[i] (the k-th smallest speed of sp is the k-th smallest of join's)
         at = np.argsort(speed, kind="stable")[np.argsort(np.argsort(sp, kind="stable"), kind="stable")]
-        cols = min(width, np.asarray(join.poincare).shape[1])
-        px[:, :cols] = np.asarray(join.poincare, float)[at, :cols]
-        pv[:, :cols] = np.asarray(join.poincare_dx, float)[at, :cols]
+        used = min(width, np.asarray(join.poincare).shape[1])
+        px[:, :used] = np.asarray(join.poincare, float)[at, :used]
+        pv[:, :used] = np.asarray(join.poincare_dx, float)[at, :used]
         for k, name in (("max", "max"), ("min", "min"), ("rms", "rms"), ("period", "period"),
                         ("cf", "contact_fraction"), ("final", "final_state")):
             out[k][:] = np.asarray(getattr(join, name))[at]

@@ -6,7 +6,7 @@ import math
 from numba import njit
 
 from .jit import HOT
-from .coefficients import regime_coefs
+from .coefficients import node_second_derivative, regime_coefs
 from .rk4 import affine_from, sub_offset
 
 
@@ -85,12 +85,10 @@ def coarse_offset(r, kf, F, e2t, n, nf, s2):
     row of e2t."""
     kk = kf % n
     q = n + 6 * kk
-    sz, sv = 0.0, 0.0
-    w = nf + 1
-    for j in range(6):
-        g = e2t[(j % 3) * w + kf + (1 if j >= 3 else 0)]
-        sz += F[r, q + j, 0] * g
-        sv += F[r, q + j, 1] * g
+    sz = node_second_derivative(e2t, nf + 1, kf, F[r, q, 0], F[r, q + 1, 0], F[r, q + 2, 0], F[r, q + 3, 0],
+                                F[r, q + 4, 0], F[r, q + 5, 0])
+    sv = node_second_derivative(e2t, nf + 1, kf, F[r, q, 1], F[r, q + 1, 1], F[r, q + 2, 1], F[r, q + 3, 1],
+                                F[r, q + 4, 1], F[r, q + 5, 1])
     return F[r, kk, 0] - s2 * sz, F[r, kk, 1] - s2 * sv
 
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..cancel import Cancelled
-from ..manufacturing.montecarlo import DIRECTIONS, MonteCarloResult, checked_inputs, realisation_models
+from ..manufacturing.montecarlo import DIRECTIONS, MonteCarloResult, checked_inputs, kept_arrays, realisation_models
 from ..validation import integer
 
 
@@ -85,12 +85,9 @@ def run(base_model, make_errors, *, realizations: int, seed: int = 0, speeds, di
                         chunk=chunk, join=join)
             if direction == "forward":
                 forward = res
-            order = np.argsort(res.speed, kind="stable")  # a sweep comes in run order
-            cf = np.asarray(res.contact_fraction, dtype=float)[order]
-            arrays["max"][i, d] = np.asarray(res.max, dtype=float)[order]
-            arrays["min"][i, d] = np.asarray(res.min, dtype=float)[order]
-            arrays["free"][i, d], arrays["backside"][i, d] = cf[:, 1], cf[:, 2]
-            arrays["period"][i, d] = np.asarray(res.period, dtype=np.int64)[order]
+            kept = kept_arrays(i, res)
+            for k in arrays:
+                arrays[k][i, d] = kept[k]
             done += speeds.size
             if progress is not None:
                 progress(done, total)

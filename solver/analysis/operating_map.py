@@ -80,7 +80,7 @@ def _steady_force_peak(model, speed: float, state, period: int, options, kappa_g
 
 def run_map_job(job: MapJob) -> dict:
     """Both sweeps of one torque and the per-speed figures (arrays over directions × speeds, speeds ascending)."""
-    from ..sweep import sweep
+    from ..sweep import sweep_directions
 
     case = job.case.replace(torque_Nm=job.torque_Nm)
     model = case.to_model(full_spectrum=job.full_spectrum)
@@ -89,10 +89,7 @@ def run_map_job(job: MapJob) -> dict:
     out = {k: np.full(shape, np.nan) for k in ("max", "min", "k_v")}
     out.update(period=np.zeros(shape, np.int64), regime=np.zeros(shape, np.int64), status=np.empty(shape, "<U16"))
     kappa_grid: dict = {}  # κ on one period of each step count, shared by the speeds (_steady_force_peak)
-    runs: list = []
-    for direction in job.directions:  # a backward sweep after the forward one joins it where it reaches its orbit
-        join = runs[0] if (job.join_directions and direction == "backward" and runs) else None
-        runs.append(sweep(model, speeds, direction, options=job.options, join=join))
+    runs = sweep_directions(model, speeds, job.directions, join=job.join_directions, options=job.options)
     orders = [np.argsort(res.speed, kind="stable") for res in runs]
     # speed by speed, both directions in turn: K_v's record needs the speed's tables, which integrator.tables
     # keeps for a few recent speeds, so the second direction finds them (direction by direction, every speed's

@@ -42,17 +42,18 @@ BOTH = "forward+backward"
 
 def run_sweep_job(job: SweepJob) -> dict | list[dict]:
     """Run one sweep (two for BOTH: a list) and keep what the statistics need (small arrays travel back cheaply)."""
-    from ..sweep import sweep
+    from ..sweep import sweep_directions
 
-    if job.direction == BOTH:
-        fwd = sweep(job.model, np.asarray(job.speeds), "forward", options=job.options)
-        bwd = sweep(job.model, np.asarray(job.speeds), "backward", options=job.options, join=fwd)
-        return [_kept(job.realisation, fwd), _kept(job.realisation, bwd)]
-    return _kept(job.realisation, sweep(job.model, np.asarray(job.speeds), job.direction, options=job.options))
+    both = job.direction == BOTH
+    runs = sweep_directions(job.model, np.asarray(job.speeds), DIRECTIONS if both else (job.direction,),
+                            options=job.options)
+    kept = [kept_arrays(job.realisation, res) for res in runs]
+    return kept if both else kept[0]
 
 
-def _kept(realisation: int, res) -> dict:
-    order = np.argsort(res.speed, kind="stable")  # a sweep comes in run order; statistics use increasing speed
+def kept_arrays(realisation: int, res) -> dict:
+    """What the statistics keep of one sweep, in increasing speed (a sweep comes in run order)."""
+    order = np.argsort(res.speed, kind="stable")
     cf = np.asarray(res.contact_fraction, dtype=float)[order]
     return {"realisation": realisation, "direction": str(res.direction), "speed": np.asarray(res.speed)[order],
             "max": np.asarray(res.max, dtype=float)[order], "min": np.asarray(res.min, dtype=float)[order],
