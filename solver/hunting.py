@@ -263,7 +263,7 @@ LEAD_NONE, LEAD_GIVEN, LEAD_RECORD = 0, 1, 2
 
 @njit(**JIT)
 def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton, newton_start, hist, hz, hv, hc,
-                  px, pv, stats, dur, decay, lead_from, lead_px, lead_pv, lead_om, join_px, join_pv, pending):
+                  px, pv, stats, dur, decay, lead_from, lead_px, lead_pv, lead_om, join_px, join_pv, pending, kgrid):
     """Transient and steady record of a long forcing period (module docstring).
 
     Fills the record (px, pv: N_e + 1 Poincaré samples; hz, hv, hc when hist; stats; dur) and returns
@@ -279,7 +279,8 @@ def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton
     transient reached, and approaching it, converges to it (the orbit attracts; no other attractor lies that
     close). Where the two directions' responses differ (hysteresis) the distance stays O(1) and the speed is
     solved as without it. pending: B[2] is not filled yet (prepare_long(drive=False)); its blocks are filled as the
-    lead-in reaches them, the rest before the first record."""
+    lead-in reaches them, the rest before the first record. kgrid: κ on one mesh period's grid for the record's peak
+    mesh force in stats[3] (steady.record), or (2, 0)."""
     n, ne = ipar[0], ipar[1]
     om = par[2]
     J = np.empty(4)
@@ -321,7 +322,7 @@ def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton
         J[0], J[1], J[2], J[3] = 1.0, 0.0, 0.0, 1.0
         dur[:] = 0.0
         z1, v1 = record(z, v, ne, A, B, E, par, ipar, ka, kp, ea, ep, lz, hist, hz, hv, hc, px, pv, stats, dur,
-                        True, J)
+                        True, J, kgrid)
         if start >= cap or not (abs(z1) < DIVERGENCE_BOUND and abs(v1) < DIVERGENCE_BOUND):
             return z1, v1, start, 0, 3
         sx, sv = _scales(px, pv, om)
@@ -336,7 +337,7 @@ def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton
                 J[0], J[1], J[2], J[3] = 1.0, 0.0, 0.0, 1.0
                 dur[:] = 0.0
                 z2, v2 = record(zn, vn, ne, A, B, E, par, ipar, ka, kp, ea, ep, lz, hist, hz, hv, hc, px, pv, stats,
-                                dur, True, J)
+                                dur, True, J, kgrid)
                 res2, dist2, rho2, dz2, dv2 = _closure(zn, vn, z2, v2, J, sx, sv)
                 if res2 < tol and dist2 < tol and rho2 < 1.0:
                     return z2, v2, start + ne, ne, 2

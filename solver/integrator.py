@@ -123,9 +123,11 @@ def long_forcing(packed, options=None) -> bool:
     return method == "hunting" and shared_tables(packed) and int(packed[1][1]) >= LONG_PERIOD
 
 
-def tables(model, speed: float, options=None):
+def tables(model, speed: float, options=None, *, keep: bool = True):
     """(par, ipar, ka, kp, ea, ep, A, B, E, lz) for a model at one speed, cached (a few recent speeds); lz is the
-    bundle of lazily used tables (runner.no_lazy when B stores its sub-step rows)."""
+    bundle of lazily used tables (runner.no_lazy when B stores its sub-step rows). keep=False builds them without
+    storing them (a caller that needs a speed's tables once: 16 retained speeds of a long forcing period hold
+    ~120 MB, and each new table then fills fresh memory pages, 3-4 ms a speed on this VM)."""
     from .options import DEFAULT_OPTIONS, pack, steps_per_period
     from .runner import no_lazy
 
@@ -144,9 +146,10 @@ def tables(model, speed: float, options=None):
             hit = packed + prepare_from(packed[0], packed[1], *base_for(model, n, packed)[:5], om * om, om) + (no_lazy(),)
         else:
             hit = packed + prepare(*packed) + (no_lazy(),)
-        if len(_TABLES) >= 16:
-            _TABLES.pop(next(iter(_TABLES)))
-        _TABLES[key] = hit
+        if keep:
+            if len(_TABLES) >= 16:
+                _TABLES.pop(next(iter(_TABLES)))
+            _TABLES[key] = hit
     return hit
 
 

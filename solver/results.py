@@ -15,17 +15,20 @@ import numpy as np
 from .fileio import json_safe, write_atomic, write_json
 
 # field kinds: f = float, i = int, s = str, oi = int or None, a = float array, ia = int array, ba = int8 array,
-# sa = str array, ra = NaN-padded ragged 2-D float array
+# sa = str array, ra = NaN-padded ragged 2-D float array, oa = float array or None (an optional field: absent in a
+# file means None)
 _RESPONSE_KINDS = dict(speed="f", tau="a", x="a", dx="a", z="a", error="a", contact="ba", contact_fraction="a",
                        poincare_x="a", poincare_dx="a", max="f", min="f", rms="f", peak_to_peak="f",
                        period="oi", spectrum_frequency="a", spectrum_amplitude="a", transient_periods="i",
                        status="s", message="s", final_state="a", steps_per_period="i", record_periods="i")
 _SWEEP_KINDS = dict(speed="a", direction="s", max="a", min="a", rms="a", poincare="ra", poincare_dx="ra",
                     period="ia", contact_fraction="a", transient_periods="ia", status="sa", final_state="a",
-                    steps_per_period="ia")
+                    steps_per_period="ia", k_v="oa")
 
 
 def _encode(kind, value):
+    if kind == "oa":
+        return None if value is None else _encode("a", value)
     if kind in ("f",):
         return json_safe(float(value))
     if kind in ("i",):
@@ -44,6 +47,8 @@ def _encode(kind, value):
 
 
 def _decode(kind, value):
+    if kind == "oa":
+        return None if value is None else _decode("a", value)
     if kind == "f":
         return math.nan if value is None else float(value)
     if kind == "i":
@@ -84,7 +89,8 @@ class _Serialisable:
     @classmethod
     def from_dict(cls, d: dict):
         """Inverse of to_dict (extra keys such as the `poincare` alias of a Response are ignored)."""
-        return cls(**{f.name: _decode(cls._KINDS[f.name], d[f.name]) for f in fields(cls)})
+        return cls(**{f.name: _decode(cls._KINDS[f.name], d.get(f.name) if cls._KINDS[f.name] == "oa" else d[f.name])
+                      for f in fields(cls)})
 
     def save_json(self, path) -> None:
         write_json(path, self.to_dict())
@@ -103,6 +109,8 @@ class _Serialisable:
             kind, value = self._KINDS[f.name], getattr(self, f.name)
             if kind == "oi":
                 arrays[f.name] = np.array(-1 if value is None else value)
+            elif kind == "oa" and value is None:
+                continue  # absent: None
             else:
                 arrays[f.name] = np.asarray(value)
         buf = io.BytesIO()
@@ -114,6 +122,9 @@ class _Serialisable:
         with np.load(path, allow_pickle=False) as data:
             out = {}
             for f in fields(cls):
+                if cls._KINDS[f.name] == "oa" and f.name not in data:
+                    out[f.name] = None
+                    continue
                 kind, value = cls._KINDS[f.name], data[f.name]
                 if kind == "f":
                     out[f.name] = float(value)
@@ -181,7 +192,8 @@ class SweepResult(_Serialisable):
     poincare / poincare_dx: (n, m) x̄ / x̄' Poincaré samples per speed, NaN-padded (p samples when periodic with
     period p, else options.nonperiodic_samples). period: (n,) int, 0 = not periodic. contact_fraction: (n, 3)
     [drive, free, backside]. status: per speed "periodic", "not_periodic" or "diverged" (unbounded: max, min, rms
-    NaN, and the next speed restarts from static equilibrium). final_state: (n, 2) (z, z').
+    NaN, and the next speed restarts from static equilibrium). final_state: (n, 2) (z, z'). k_v: (n,) the dynamic
+    factor over each speed's steady record when the sweep was asked for it (sweep's dynamic_factor), else None.
     """
 
     _KINDS = _SWEEP_KINDS
@@ -198,6 +210,7 @@ class SweepResult(_Serialisable):
     status: np.ndarray
     final_state: np.ndarray
     steps_per_period: np.ndarray
+    k_v: np.ndarray | None = None
 
     def to_dict(self) -> dict:
         d = super().to_dict()

@@ -163,10 +163,11 @@ def transient(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, max_mult, 
 
 @njit(**JIT)
 def solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, long, base, cap, tol, period_tol, max_mult, newton, newton_start,
-                nonper, out_px, out_pv, stats, dur, decay, lead_from, lead_px, lead_pv, lead_om, join_px, join_pv):
+                nonper, out_px, out_pv, stats, dur, decay, lead_from, lead_px, lead_pv, lead_om, join_px, join_pv, kgrid):
     """Transient then steady record at one speed (used by sweeps; simulate calls the parts itself). decay,
     lead_from, lead_px, lead_pv, lead_om, join_px, join_pv: a long forcing period's lead-in (hunting.hunting_solve;
-    status hunting.JOINED: nothing recorded, the response is the orbit of join_px, join_pv).
+    status hunting.JOINED: nothing recorded, the response is the orbit of join_px, join_pv); kgrid: κ on one mesh
+    period's grid for the record's peak mesh force in stats[3] (steady.record), or (2, 0).
 
     Returns (z, v, transient periods, period (0 = none), status, record periods).
     """
@@ -184,7 +185,7 @@ def solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, long, base, cap, tol, p
         rpv = np.empty(nrec + 1)
         z, v, nt, p, status = hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton,
                                             newton_start, False, hz, hv, hc, rpx, rpv, stats, dur, decay,
-                                            lead_from, lead_px, lead_pv, lead_om, join_px, join_pv, True)
+                                            lead_from, lead_px, lead_pv, lead_om, join_px, join_pv, True, kgrid)
         if status == JOINED:
             return z, v, nt, p, status, nrec
     else:
@@ -204,7 +205,7 @@ def solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, long, base, cap, tol, p
         rpx = np.empty(nrec + 1)
         rpv = np.empty(nrec + 1)
         z, v = record(z, v, nrec, A, B, E, par, ipar, ka, kp, ea, ep, lz, False, hz, hv, hc, rpx, rpv, stats, dur,
-                      False, np.zeros(4))
+                      False, np.zeros(4), kgrid)
     if p > 0:
         sx = max(np.max(np.abs(rpx)), 1e-12)
         sv = max(np.max(np.abs(rpv)), 1e-3 * sx * om)
@@ -235,7 +236,7 @@ def lead_after(status, px, pv, speed, om):
 def sweep_kernel(speeds, n, caps, z, v, base_par, ne, m, ka, kp, ea, ep, shared, long, base, tol, period_tol, max_mult, newton,
                  newton_start, nonper, o_max, o_min, o_rms, o_period, o_trans, o_status, o_cf, o_px, o_pv, o_final,
                  decay, lead0, lead0_px, lead0_pv, lead0_om, j_ok, j_max, j_min, j_rms, j_period, j_cf, j_px, j_pv,
-                 j_final):
+                 j_final, kgrid, o_force, j_force):
     """Continuation over `speeds` in the given order: each speed starts from the previous final state. All speeds
     of one call have n coarse steps a mesh period; with `shared` they use the speed-independent `base` tables
     (many-harmonic models), otherwise each speed builds its own; with `long` (a long forcing period,
@@ -243,14 +244,16 @@ def sweep_kernel(speeds, n, caps, z, v, base_par, ne, m, ka, kp, ea, ep, shared,
     from speed to speed and from call to call; lead0, lead0_px, lead0_pv, lead0_om: where the first speed's
     lead-in starts (hunting.hunting_solve's lead_from …; the next speeds start from their previous one's record);
     j_*: the same speeds swept in the other direction (j_ok[i]: speed i's response there is a periodic record,
-    which speed i's lead-in may join: hunting.hunting_solve), copied as speed i's result when it does."""
+    which speed i's lead-in may join: hunting.hunting_solve), copied as speed i's result when it does; kgrid: κ on
+    one mesh period's grid (2, n): o_force[i] is then speed i's peak mesh force over its record (steady.record), or
+    (2, 0): o_force[i] is NaN."""
     for i in range(speeds.size):
         om = speeds[i]
         par = base_par.copy()
         par[2] = om
         par[3] = 2.0 * math.pi / (om * n)
         ipar = np.array([n, ne, m], dtype=np.int64)
-        stats = np.zeros(3)
+        stats = np.zeros(4)
         dur = np.zeros(3)
         if i == 0:  # the caller's choice (the previous call's last speed, a start from rest, or none)
             lead_from, lead_px, lead_pv, lead_om = lead0, lead0_px, lead0_pv, lead0_om
@@ -260,7 +263,7 @@ def sweep_kernel(speeds, n, caps, z, v, base_par, ne, m, ka, kp, ea, ep, shared,
         jx, jv = (j_px[i], j_pv[i]) if j_ok[i] else (j_px[i, :0], j_pv[i, :0])
         z, v, nt, p, status, nrec = solve_speed(z, v, par, ipar, ka, kp, ea, ep, shared, long, base, caps[i], tol, period_tol,
                                                 max_mult, newton, newton_start, nonper, o_px[i], o_pv[i], stats, dur,
-                                                decay, lead_from, lead_px, lead_pv, lead_om, jx, jv)
+                                                decay, lead_from, lead_px, lead_pv, lead_om, jx, jv, kgrid)
         if status == JOINED:  # the other direction's record of the orbit this lead-in joined
             o_max[i], o_min[i], o_rms[i] = j_max[i], j_min[i], j_rms[i]
             o_period[i], o_trans[i], o_status[i] = j_period[i], nt, 1
@@ -269,12 +272,14 @@ def sweep_kernel(speeds, n, caps, z, v, base_par, ne, m, ka, kp, ea, ep, shared,
             o_pv[i, :] = j_pv[i, :]
             z, v = j_final[i, 0], j_final[i, 1]
             o_final[i, 0], o_final[i, 1] = z, v
+            o_force[i] = j_force[i]
             continue
         o_max[i], o_min[i], o_rms[i] = stats[0], stats[1], stats[2]
         o_period[i], o_trans[i], o_status[i] = p, nt, status
         tot = dur[0] + dur[1] + dur[2]
         o_cf[i, 0], o_cf[i, 1], o_cf[i, 2] = dur[2] / tot, dur[1] / tot, dur[0] / tot
         o_final[i, 0], o_final[i, 1] = z, v
+        o_force[i] = stats[3] if kgrid.shape[1] > 0 else np.nan
         if not (abs(z) < DIVERGENCE_BOUND and abs(v) < DIVERGENCE_BOUND and abs(stats[0]) < DIVERGENCE_BOUND
                 and abs(stats[1]) < DIVERGENCE_BOUND):  # NaN fails the comparisons too
             # diverged (e.g. a parametric instability with double-sided impacts): mark it and restart the next
@@ -282,6 +287,7 @@ def sweep_kernel(speeds, n, caps, z, v, base_par, ne, m, ka, kp, ea, ep, shared,
             o_status[i] = DIVERGED
             o_max[i], o_min[i], o_rms[i] = np.nan, np.nan, np.nan
             o_period[i] = 0
+            o_force[i] = np.nan
             z, v = 0.5 + base_par[1], 0.0
             decay[0] = 0.0
     return z, v

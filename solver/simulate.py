@@ -19,6 +19,7 @@ from .periodicity import minimal_period
 from .results import Response
 from .hunting import LEAD_GIVEN, LEAD_NONE, hunting_solve
 from .runner import DIVERGENCE_BOUND, record, transient
+from .steady import NO_FORCE
 from .spectrum import amplitude_spectrum
 from .validation import InputError, in_range, real
 
@@ -77,7 +78,7 @@ def _record_more(z, v, ne, nrec, A, B, E, par, ipar, ka, kp, ea, ep, lz, hz, hv,
     more = nrec - ne
     st, du = np.zeros(3), np.zeros(3)
     zf, vf = record(z, v, more, A, B, E, par, ipar, ka, kp, ea, ep, lz, True, hz[ne * n:], hv[ne * n:], hc[ne * n:],
-                    rpx[ne:], rpv[ne:], st, du, False, np.zeros(4))
+                    rpx[ne:], rpv[ne:], st, du, False, np.zeros(4), NO_FORCE)
     stats[2] = math.sqrt((stats[2] ** 2 * ne + st[2] ** 2 * more) / nrec)
     stats[0], stats[1] = max(stats[0], st[0]), min(stats[1], st[1])
     dur += du
@@ -115,7 +116,7 @@ def simulate(model: Model, speed: float, *, initial_state=None, options: SolverO
         zf, vf, nt, p, code = hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, options.tol,
                                             options.newton, options.newton_start, True, hz, hv, hc, rpx, rpv, stats,
                                             dur, np.zeros(1), LEAD_NONE if initial_state is not None else LEAD_GIVEN,
-                                            rpx, rpv, speed, px, px, False)  # nothing to join; B filled
+                                            rpx, rpv, speed, px, px, False, NO_FORCE)  # nothing to join; B filled
         p, code = int(p), int(code)
         if nrec > ne:  # the rest of a longer record: the forcing periods after the first, from its end
             zf, vf = _record_more(zf, vf, ne, nrec, A, B, E, par, ipar, ka, kp, ea, ep, lz, hz, hv, hc, rpx, rpv,
@@ -131,7 +132,7 @@ def simulate(model: Model, speed: float, *, initial_state=None, options: SolverO
         hz, hv, hc = np.empty(nrec * n), np.empty(nrec * n), np.empty(nrec * n, dtype=np.int8)
         rpx, rpv = np.empty(nrec + 1), np.empty(nrec + 1)
         zf, vf = record(z, v, nrec, A, B, E, par, ipar, ka, kp, ea, ep, lz, True, hz, hv, hc, rpx, rpv, stats, dur,
-                        False, np.zeros(4))
+                        False, np.zeros(4), NO_FORCE)
     diverged = not (abs(zf) < DIVERGENCE_BOUND and abs(vf) < DIVERGENCE_BOUND
                     and np.all(np.abs(stats) < DIVERGENCE_BOUND))  # NaN fails the comparisons too
     if diverged:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from .coefficients import error_at, regime_coefs, regime_of
@@ -15,6 +16,8 @@ from .switching import _hermite, step_exact
 # |x̄| beyond a million backlashes has no physical meaning (hundreds of metres for the paper's pairs): the response
 # is unbounded (a parametric instability with double-sided impacts, for instance), not a large vibration
 DIVERGENCE_BOUND = 1.0e6
+# record's kgrid when no mesh-force peak is wanted (κ at no grid point)
+NO_FORCE = np.empty((2, 0))
 
 
 @njit(**HOT)
@@ -77,11 +80,16 @@ def _extremum(z, v, r, kf, x0, xd0, x1, xd1, A, B, par, ipar, ka, kp, ea, ep, lz
 
 
 @njit(**HOT)
-def record(z, v, nper, A, B, E, par, ipar, ka, kp, ea, ep, lz, hist, hz, hv, hc, px, pv, stats, dur, jac, J):
+def record(z, v, nper, A, B, E, par, ipar, ka, kp, ea, ep, lz, hist, hz, hv, hc, px, pv, stats, dur, jac, J, kgrid):
     """Steady record of nper mesh periods from forcing phase 0 (J: its tangent, updated in place when jac).
 
     Fills px, pv (nper + 1 Poincaré samples, the last at the end), the time history hz, hv, hc (contact) on the
     coarse grid when hist, dur (time per regime) and stats = [max x̄, min x̄, rms x̄]. Returns (z, v).
+
+    kgrid: κ (drive, backside) at the N grid points of one mesh period, (2, N), or (2, 0) for none. Given, stats[3]
+    is the peak mesh force over the record, κ g(z) + c z' in contact (solver.analysis.dynamic_factor's force with
+    its default in-contact damping), refined by the parabola through the largest grid sample and its neighbours
+    as dynamic_factor._peak does on the time history (the record is periodic: its first sample follows its last).
     """
     n = ipar[0]
     nf = n * ipar[1]
@@ -91,12 +99,33 @@ def record(z, v, nper, A, B, E, par, ipar, ka, kp, ea, ep, lz, hist, hz, hv, hc,
     kf = 0
     x, xd = z + E[0, 0], v + E[0, 1]
     xmax, xmin, sumsq = x, x, 0.0
+    force = kgrid.shape[1] > 0
+    c = par[0]
+    f_first = f_prev = f_before = f_after = 0.0
+    f_best = -np.inf
+    after = False  # the sample after the largest is still to come
+    first_best = False  # the largest is the record's first sample
     for per in range(nper):
         px[per], pv[per] = x, xd
         for s in range(n):
             if hist:
                 idx = per * n + s
                 hz[idx], hv[idx], hc[idx] = z, v, r
+            if force:
+                if z > 0.5:
+                    f = kgrid[0, s] * (z - 0.5) + c * v
+                elif z < -0.5:
+                    f = kgrid[1, s] * (z + 0.5) + c * v
+                else:
+                    f = 0.0
+                if after:
+                    f_after, after = f, False
+                if per == 0 and s == 0:
+                    f_first = f
+                if f > f_best:  # the first of equal samples, as numpy's argmax
+                    f_best, f_before, after = f, f_prev, True
+                    first_best = per == 0 and s == 0
+                f_prev = f
             sumsq += x * x
             if smooth:
                 z1, v1 = step_smooth(z, v, kf, jac, J, dur, par, ipar, ka, kp, ea, ep, lz)
@@ -133,4 +162,11 @@ def record(z, v, nper, A, B, E, par, ipar, ka, kp, ea, ep, lz, hist, hz, hv, hc,
             z, v, r, kf, x, xd = z1, v1, r1, k1, x1, xd1
     px[nper], pv[nper] = x, xd
     stats[0], stats[1], stats[2] = xmax, xmin, math.sqrt(sumsq / (nper * n))
+    if force:
+        if after:  # the largest sample is the last: its neighbour after it is the first
+            f_after = f_first
+        if first_best:  # … or the first: its neighbour before it is the last
+            f_before = f_prev
+        curv = f_before - 2.0 * f_best + f_after
+        stats[3] = f_best if curv >= 0.0 else f_best - 0.125 * (f_after - f_before) ** 2 / curv
     return z, v

@@ -17,6 +17,7 @@ from .model import Model
 from .options import DEFAULT_OPTIONS, SolverOptions, pack, steps_per_period, transient_cap
 from .results import SweepResult
 from .simulate import PERIOD_TOL, check_speed, initial
+from .steady import NO_FORCE
 from .validation import InputError
 
 
@@ -42,8 +43,8 @@ def _speeds(speeds) -> np.ndarray:
 
 
 def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOptions | None = None,
-          progress=None, should_stop=None, initial_state=None, chunk: int = 4, join: SweepResult | None = None
-          ) -> SweepResult:
+          progress=None, should_stop=None, initial_state=None, chunk: int = 4, join: SweepResult | None = None,
+          dynamic_factor: bool = False) -> SweepResult:
     """Continuation sweep over `speeds`.
 
     Args:
@@ -61,6 +62,11 @@ def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOp
             recording its own (hunting.hunting_solve: the same orbit, to the closure tolerance; the speeds of a
             hysteresis loop, where the two directions' responses differ, are solved in full). Its transient
             periods are the lead-in's. Ignored for short forcing periods (their transient is a few mesh periods).
+        dynamic_factor: also K_v at each speed (SweepResult.k_v): the peak mesh force over the speed's steady
+            record over the static force, with solver.analysis.dynamic_factor's force (κ g(z) + 2ζ z' in contact,
+            its default) and its parabola refinement, computed as the record is integrated (steady.record). A
+            joined speed takes the other direction's K_v (NaN if that sweep had none); a diverged or unbounded
+            speed's is NaN.
     Returns:
         SweepResult in run order.
     """
@@ -86,8 +92,9 @@ def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOp
         width = ne  # one forcing period is the record (solver.hunting)
     o = dict(max=np.empty(n), min=np.empty(n), rms=np.empty(n), period=np.zeros(n, np.int64),
              trans=np.zeros(n, np.int64), status=np.zeros(n, np.int64), cf=np.empty((n, 3)),
-             px=np.full((n, width), np.nan), pv=np.full((n, width), np.nan), final=np.empty((n, 2)))
-    j = _joinable(join, sp, direction, width)
+             px=np.full((n, width), np.nan), pv=np.full((n, width), np.nan), final=np.empty((n, 2)),
+             force=np.full(n, np.nan))
+    j = _joinable(join, sp, direction, width, model.load)
     z, v = initial(model, initial_state)
     decay = np.zeros(1)  # a long forcing period's lead-in hint, from speed to speed (solver.hunting)
     step = n if (progress is None and should_stop is None) else max(1, int(chunk))
@@ -105,12 +112,13 @@ def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOp
             packed = pack(model, float(sp[a]), int(nsteps[a]), options)
             shared = shared_tables(packed)
             base = base_for(model, int(nsteps[a]), packed, step_samples=long) if shared else empty
+            kgrid = kappa_grid(model, int(nsteps[a])) if dynamic_factor else NO_FORCE
             z, v = sweep_kernel(sp[sl], int(nsteps[a]), caps[sl], z, v, par, ne, options.substeps, ka, kp, ea, ep,
                                 shared, long, base, options.tol, PERIOD_TOL, options.max_period, options.newton,
                                 options.newton_start, options.nonperiodic_samples, o["max"][sl], o["min"][sl],
                                 o["rms"][sl], o["period"][sl], o["trans"][sl], o["status"][sl], o["cf"][sl],
                                 o["px"][sl], o["pv"][sl], o["final"][sl], decay, *_lead_start(o, sp, a, initial_state),
-                                *(arr[sl] for arr in j))
+                                *(arr[sl] for arr in j[:-1]), kgrid, o["force"][sl], j[-1][sl])
             a = b
         if progress is not None:
             progress(i1, n)
@@ -128,12 +136,12 @@ def sweep(model: Model, speeds, direction: str = "forward", *, options: SolverOp
         if vd != OK and status[i] != "diverged":
             status[i] = vd
             if vd == UNBOUNDED:
-                o["max"][i] = o["min"][i] = o["rms"][i] = np.nan
+                o["max"][i] = o["min"][i] = o["rms"][i] = o["force"][i] = np.nan
                 o["px"][i] = o["pv"][i] = np.nan
     return SweepResult(speed=sp, direction=direction, max=o["max"], min=o["min"], rms=o["rms"],
                        poincare=o["px"][:, :m].copy(), poincare_dx=o["pv"][:, :m].copy(), period=o["period"],
                        contact_fraction=o["cf"], transient_periods=o["trans"], status=status, final_state=o["final"],
-                       steps_per_period=nsteps)
+                       steps_per_period=nsteps, k_v=o["force"] / model.load if dynamic_factor else None)
 
 
 def sweep_directions(model: Model, speeds, directions, *, join: bool = True, progress=None,
@@ -149,15 +157,24 @@ def sweep_directions(model: Model, speeds, directions, *, join: bool = True, pro
     return runs
 
 
-def _joinable(join, sp, direction, width):
+def kappa_grid(model: Model, n: int) -> np.ndarray:
+    """(2, n) κ of the drive and the back flank at the n grid points of one mesh period (Ωτ = 2πk/n: the same at
+    every speed), for the record's peak mesh force (steady.record's kgrid)."""
+    theta = 2.0 * np.pi * np.arange(n) / n
+    return np.ascontiguousarray(np.stack([model.kappa(theta, 1.0), model.kappa(theta, 1.0, backside=True)]), float)
+
+
+def _joinable(join, sp, direction, width, load):
     """The kernel's j_* arrays (runner.sweep_kernel) in run order: the other direction's result at each speed of
-    sp, and whether its response there is a periodic record that a lead-in may join (none: all False)."""
+    sp, and whether its response there is a periodic record that a lead-in may join (none: all False); last, its
+    peak mesh force (K_v·load; NaN where it has none)."""
     n = sp.size
     ok = np.zeros(n, dtype=np.bool_)
     cols = 0 if join is None else width  # without a join the kernel reads no sample (j_ok all False)
     px, pv = np.full((n, cols), np.nan), np.full((n, cols), np.nan)
     out = dict(max=np.full(n, np.nan), min=np.full(n, np.nan), rms=np.full(n, np.nan),
-               period=np.zeros(n, np.int64), cf=np.full((n, 3), np.nan), final=np.full((n, 2), np.nan))
+               period=np.zeros(n, np.int64), cf=np.full((n, 3), np.nan), final=np.full((n, 2), np.nan),
+               force=np.full(n, np.nan))
     if join is not None:
         if not isinstance(join, SweepResult) or join.direction == direction:
             raise InputError("join", f"must be a SweepResult of the other direction than {direction!r}")
@@ -172,9 +189,11 @@ def _joinable(join, sp, direction, width):
         for k, name in (("max", "max"), ("min", "min"), ("rms", "rms"), ("period", "period"),
                         ("cf", "contact_fraction"), ("final", "final_state")):
             out[k][:] = np.asarray(getattr(join, name))[at]
+        if join.k_v is not None:
+            out["force"][:] = np.asarray(join.k_v, float)[at] * load
         ok = ((np.asarray(join.status)[at] == "periodic") & (out["period"] > 0) & np.isfinite(out["max"])
               & np.isfinite(px).all(axis=1) & np.isfinite(pv).all(axis=1))
-    return (ok, out["max"], out["min"], out["rms"], out["period"], out["cf"], px, pv, out["final"])
+    return (ok, out["max"], out["min"], out["rms"], out["period"], out["cf"], px, pv, out["final"], out["force"])
 
 
 def _lead_start(o, sp, a, initial_state):

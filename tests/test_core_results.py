@@ -58,6 +58,21 @@ def test_sweep_round_trip_with_nan_padding_and_null_periods(tmp_path):
     _same(res, SweepResult.load_json(tmp_path / "s.json"))
 
 
+def test_a_sweeps_dynamic_factor_round_trips_and_is_optional(tmp_path):
+    """k_v (sweep's dynamic_factor) survives JSON and NPZ; a sweep without it, and a file written before the field
+    existed, load with k_v None."""
+    res = sweep(MODEL, [1.2, 1.9], dynamic_factor=True)
+    assert res.k_v.shape == (2,) and np.all(res.k_v > 1.0)
+    for name, data in (("with", res), ("without", sweep(MODEL, [1.2, 1.9]))):
+        d = json.loads(json.dumps(data.to_dict()))
+        _same(data, SweepResult.from_dict(d))
+        data.save_npz(tmp_path / f"{name}.npz")
+        _same(data, SweepResult.load_npz(tmp_path / f"{name}.npz"))
+    d = res.to_dict()
+    del d["k_v"]
+    assert SweepResult.from_dict(d).k_v is None
+
+
 def test_not_periodic_status_when_capped():
     res = simulate(MODEL, 1.9, options=SolverOptions(max_period=1, max_transient_periods=60))
     assert res.status == "not_periodic" and res.period is None

@@ -99,17 +99,40 @@ def test_cli_writes_the_map(tmp_path):
 
 
 def test_a_period_that_grows_after_the_sweep_is_unbounded(monkeypatch):
-    """K_v's period from a state that overflows gives no force (NaN, no overflow warning), and a cell whose K_v period
-    grows without bound is shown unbounded, its max x̄ not as data."""
+    """K_v's period from a state that overflows gives no force (NaN, no overflow warning), and a not-periodic cell
+    whose K_v period grows without bound is shown unbounded, its max x̄ not as data. A periodic cell takes its K_v
+    from the sweep's record and integrates nothing more."""
     import warnings
 
     from solver.analysis import operating_map as om
+    from solver.options import SolverOptions
 
     model = CASE.replace(torque_Nm=300.0).to_model()
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert np.isnan(om._steady_force_peak(model, 1.0, (1e300, 1e300), 1, None))
-    monkeypatch.setattr(om, "_steady_force_peak", lambda *a, **k: float("nan"))
-    m = operating_map(CASE, [300.0], SPEEDS[:3], directions=("forward",), workers=1)
+    calls = []
+    monkeypatch.setattr(om, "_steady_force_peak", lambda *a, **k: calls.append(a[1]) or float("nan"))
+    periodic = operating_map(CASE, [300.0], SPEEDS[:3], directions=("forward",), workers=1)
+    assert calls == [] and set(periodic.status.ravel()) == {"periodic"} and np.all(np.isfinite(periodic.k_v))
+    capped = SolverOptions(max_transient_periods=1, newton=False)  # 3 mesh periods from rest: no period found
+    m = operating_map(CASE, [300.0], SPEEDS[:3], directions=("forward",), workers=1, options=capped)
+    assert len(calls) == 3
     assert set(m.status.ravel()) == {"unbounded"} and np.all(m.regime == REGIMES.index("unbounded"))
     assert np.all(np.isnan(m.max_x)) and np.all(np.isnan(m.k_v))
+
+
+def test_a_periodic_cells_k_v_is_the_next_periods():
+    """The sweep's record of a periodic orbit gives the K_v that one more period integrated from its final state
+    gives (the map's K_v before it took the sweep's), to the closure tolerance; a not-periodic cell's is that
+    next period's."""
+    from solver.analysis import operating_map as om
+    from solver.sweep import sweep
+
+    model = CASE.replace(torque_Nm=300.0).to_model()
+    res = sweep(model, SPEEDS, "forward", dynamic_factor=True)
+    assert res.k_v is not None and np.all(res.period > 0)
+    again = [om._steady_force_peak(model, float(s), res.final_state[i], int(res.period[i]), None)
+             for i, s in enumerate(res.speed)]
+    assert np.allclose(res.k_v, again, rtol=1e-8, atol=0.0) and np.all(res.k_v > 1.0)
+    assert sweep(model, SPEEDS, "forward").k_v is None

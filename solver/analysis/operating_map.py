@@ -2,9 +2,11 @@
 
 One job per torque: the Case at that torque (its mesh stiffness is the loaded tooth contact analysis at that
 torque, so κ_i, F and ω_n all change), a continuation sweep in each direction, and per speed the dynamic factor
-K_v from one steady period integrated again from the sweep's final state (solver.analysis.dynamic_factor's force
-with the in-contact damping term, its default). Jobs run in this process, on local worker processes or on a Dask scheduler
-(solver.manufacturing.montecarlo.run_jobs, as the Monte Carlo); the result depends only on the inputs.
+K_v, the peak of solver.analysis.dynamic_factor's force (with the in-contact damping term, its default) over a
+steady period: a periodic speed's from the sweep's record of its orbit, a speed without a period's from one more
+period integrated from the sweep's final state (a window of KV_RECORD_PERIODS, rounded up to forcing periods).
+Jobs run in this process, on local worker processes or on a Dask scheduler (solver.manufacturing.montecarlo.run_jobs,
+as the Monte Carlo); the result depends only on the inputs.
 
 Per cell (torque, direction, speed): max x̄ (DTE peak, ×2b and µm), K_v, the contact regime, the period (mesh
 periods, 0 = none), the sweep status; per (torque, speed): hysteresis (forward and backward branches differ by
@@ -14,8 +16,9 @@ Regimes (REGIMES, the integer codes of `regime`): no_loss / single_sided / doubl
 fractions (regimes.classify_fractions, Kahraman & Singh); "chaotic" = bounded but no period found up to
 options.max_period forcing periods within the transient cap (the sweep's not_periodic: chaotic or
 quasi-periodic; no Lyapunov test per cell); "unbounded" = the growth test of validity.py or a divergence, in
-the sweep or in the K_v period integrated after it (a response that still grows: seen with the whole error
-spectrum at light load, where the sweep's record stayed bounded and the next period overflowed).
+the sweep or in the K_v period integrated after a not-periodic one (a response that still grows: seen with the
+whole error spectrum at light load, where the sweep's record stayed bounded and the next period overflowed; a
+periodic record closed within the tolerance cannot).
 A beyond-validity cell keeps its contact regime; its status says beyond_validity.
 """
 from __future__ import annotations
@@ -48,34 +51,33 @@ class MapJob:
     join_directions: bool = True  # the backward sweep joined to the forward one (solver.sweep's join)
 
 
-def _steady_force_peak(model, speed: float, state, period: int, options, kappa_grid: dict | None = None) -> float:
+def _steady_force_peak(model, speed: float, state, period: int, options, cache: dict | None = None) -> float:
     """K_v = max F_mesh/F_static over one steady period from `state` (z, z') at phase 0: dynamic_factor's force
-    (κ g(z) + 2ζ z' in contact, its default) and parabola refinement, on the coarse grid.
-
-    κ repeats every mesh period and, on a grid of n steps a period, its argument iΩτ = 2π i s/n does not depend on
-    the speed: ``kappa_grid`` (n -> (κ_drive, κ_coast) on one period) keeps it across the speeds of a sweep."""
+    (κ g(z) + 2ζ z' in contact, its default) and parabola refinement, on the coarse grid, as steady.record computes
+    it while integrating. NaN if that period grows without bound. ``cache`` keeps, across the calls of one model,
+    κ on one mesh period of each step count (it does not depend on the speed) and the last speed's tables (the
+    other direction's cell at that speed needs them next)."""
     from ..integrator import tables
     from ..steady import DIVERGENCE_BOUND, record
-    from .dynamic_factor import _g, _peak
+    from ..sweep import kappa_grid
 
-    par, ipar, ka, kp, ea, ep, A, B, E, lz = tables(model, speed, options)
+    cache = {} if cache is None else cache
+    last = cache.get("tables")
+    if last is None or last[0] != speed:
+        last = cache["tables"] = (speed, tables(model, speed, options, keep=False))
+    par, ipar, ka, kp, ea, ep, A, B, E, lz = last[1]
     n, ne = int(ipar[0]), int(ipar[1])
     nper = period if period > 0 else int(math.ceil(KV_RECORD_PERIODS / ne) * ne)
-    hz, hv, hc = np.empty(nper * n), np.empty(nper * n), np.empty(nper * n, dtype=np.int8)
-    px, pv, stats, dur = np.empty(nper + 1), np.empty(nper + 1), np.zeros(3), np.zeros(3)
-    record(float(state[0]), float(state[1]), nper, A, B, E, par, ipar, ka, kp, ea, ep, lz, True, hz, hv, hc, px, pv,
-           stats, dur, False, np.zeros(4))
-    if not (np.all(np.isfinite(hz)) and np.max(np.abs(hz)) < DIVERGENCE_BOUND):
+    grids = cache.setdefault("kappa", {})
+    if n not in grids:
+        grids[n] = kappa_grid(model, n)
+    px, pv, stats, dur, none = np.empty(nper + 1), np.empty(nper + 1), np.zeros(4), np.zeros(3), np.empty(1)
+    z, v = record(float(state[0]), float(state[1]), nper, A, B, E, par, ipar, ka, kp, ea, ep, lz, False, none, none,
+                  np.empty(1, np.int8), px, pv, stats, dur, False, np.zeros(4), grids[n])
+    if not (abs(z) < DIVERGENCE_BOUND and abs(v) < DIVERGENCE_BOUND and abs(stats[0]) < DIVERGENCE_BOUND
+            and abs(stats[1]) < DIVERGENCE_BOUND and math.isfinite(stats[3])):  # NaN fails the comparisons too
         return math.nan  # the period from the sweep's final state grew without bound: no steady force to take
-    cache = {} if kappa_grid is None else kappa_grid
-    if n not in cache:
-        theta = 2.0 * math.pi * np.arange(n) / n  # Ωτ on the grid
-        cache[n] = (model.kappa(theta, 1.0), model.kappa(theta, 1.0, backside=True))
-    kd, kb = cache[n]
-    z, zd = hz.reshape(nper, n), hv.reshape(nper, n)
-    contact = np.abs(z) > 0.5
-    force = np.where(z < -0.5, kb, kd) * _g(z) + np.where(contact, 2.0 * model.damping_ratio * zd, 0.0)
-    return _peak(force.ravel()) / model.load
+    return float(stats[3]) / model.load
 
 
 def run_map_job(job: MapJob) -> dict:
@@ -88,12 +90,17 @@ def run_map_job(job: MapJob) -> dict:
     shape = (len(job.directions), speeds.size)
     out = {k: np.full(shape, np.nan) for k in ("max", "min", "k_v")}
     out.update(period=np.zeros(shape, np.int64), regime=np.zeros(shape, np.int64), status=np.empty(shape, "<U16"))
-    kappa_grid: dict = {}  # κ on one period of each step count, shared by the speeds (_steady_force_peak)
-    runs = sweep_directions(model, speeds, job.directions, join=job.join_directions, options=job.options)
+    cache: dict = {}  # κ on one period and the last speed's tables, shared by the speeds (_steady_force_peak)
+    # K_v of a periodic speed from the sweep's own record of its orbit (sweep's dynamic_factor): integrating
+    # another period from its final state gave the same orbit again, to the closure tolerance, and took a third of
+    # a map's time
+    runs = sweep_directions(model, speeds, job.directions, join=job.join_directions, options=job.options,
+                            dynamic_factor=True)
     orders = [np.argsort(res.speed, kind="stable") for res in runs]
-    # speed by speed, both directions in turn: K_v's record needs the speed's tables, which integrator.tables
-    # keeps for a few recent speeds, so the second direction finds them (direction by direction, every speed's
-    # were built twice: a third of a mesh-harmonic map's time)
+    # A speed without a period gets one more period integrated from the sweep's final state: K_v over it, and a
+    # check that it stays bounded (a response that still grows was seen at light load with the whole error
+    # spectrum). Speed by speed, both directions in turn: that record needs the speed's tables, which the
+    # second direction then finds in the cache.
     done: dict = {}  # (speed, final state, period) -> K_v: a backward speed that joined the forward orbit ends
     # in the forward's final state (solver.sweep's join), and the record from the same state is the same record
     for j in range(speeds.size):
@@ -108,10 +115,12 @@ def run_map_job(job: MapJob) -> dict:
             contact = _CONTACT.get(classify_fractions(res.contact_fraction[i]), 0)
             out["regime"][d, j] = REGIMES.index("chaotic") if st == "not_periodic" else contact
             key = (float(res.speed[i]), float(res.final_state[i][0]), float(res.final_state[i][1]), int(res.period[i]))
-            k_v = done.get(key)
-            if k_v is None:
-                k_v = done[key] = _steady_force_peak(model, key[0], res.final_state[i], key[3], job.options,
-                                                     kappa_grid)
+            k_v = float(res.k_v[i]) if key[3] > 0 else math.nan  # a period: the sweep's record of it
+            if not math.isfinite(k_v):
+                k_v = done.get(key)
+                if k_v is None:
+                    k_v = done[key] = _steady_force_peak(model, key[0], res.final_state[i], key[3], job.options,
+                                                         cache)
             if math.isnan(k_v):  # the sweep's record was bounded, the one after it is not: a growing response
                 out["status"][d, j], out["regime"][d, j] = "unbounded", REGIMES.index("unbounded")
                 out["max"][d, j] = out["min"][d, j] = np.nan
