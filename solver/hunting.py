@@ -16,9 +16,9 @@ the steady orbit. Less than one period does: a lead-in of K mesh periods ending 
 K ≈ 440·Ω for ζ = 0.01) brings any start within tol, so the first record usually closes. Every forcing period
 is integrated as a steady record, with its tangent J: if the period map's residual g = P(s) − s is below tol,
 and so is the affine estimate of the start's distance from the fixed point, (I − J)⁻¹g, the record is the
-steady response. Where damping is weak (a multiplier near the unit circle)
-Newton's iteration s ← s + (I − J)⁻¹g is run on the side, accepted only if a record closes within tol and is
-stable; the plain trajectory goes on otherwise, so a response that never settles is recorded exactly as the
+steady response. Where damping is weak (a multiplier near the unit circle, inside it: the record's tangent
+contracts) Newton's iteration s ← s + (I − J)⁻¹g is run on the side, accepted only if a record closes within tol
+and is stable; the plain trajectory goes on otherwise, so a response that never settles is recorded exactly as the
 plain transient would have (after `cap` mesh periods). Assumption: a periodic response has the forcing period
 N_e; multiples of it (a subharmonic of the hunting cycle) are reported as not periodic.
 """
@@ -330,8 +330,11 @@ def hunting_solve(z, v, A, B, E, par, ipar, ka, kp, ea, ep, lz, cap, tol, newton
         decay[0] = rho ** (1.0 / ne) if 0.0 < rho < 1.0 else 0.0
         if res < tol and dist < tol:
             return z1, v1, start, ne, 1
-        # Newton on the side, where the plain trajectory would not close within tol over the next period
-        if newton and dist < newton_start and rho * dist >= tol and start >= next_newton:
+        # Newton on the side, where the plain trajectory would not close within tol over the next period and the
+        # record's tangent contracts (ρ < 1: near a stable orbit it is that orbit's; a chaotic trajectory's is huge,
+        # and Newton from there could only find an unstable orbit, which is rejected: a quarter of a light-load
+        # map torque's time went into such attempts)
+        if newton and rho < 1.0 and dist < newton_start and rho * dist >= tol and start >= next_newton:
             zn, vn, prev = z + dz, v + dv, dist
             for _ in range(NEWTON_PERIODS):
                 J[0], J[1], J[2], J[3] = 1.0, 0.0, 0.0, 1.0
