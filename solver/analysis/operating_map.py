@@ -235,10 +235,18 @@ def operating_map(case, torques_Nm, speeds, *, directions=("forward", "backward"
     cells = torques.size * sp.size * len(directions)
     if cells > MAX_CELLS:
         raise InputError("torque", f"× speeds × directions must be at most {MAX_CELLS} cells, got {cells}")
-    jobs = [MapJob(i, case, float(t), tuple(sp.tolist()), directions, bool(full_spectrum), options,
-                   bool(join_directions)) for i, t in enumerate(torques)]
-    res = run_jobs(jobs, workers=workers, scheduler=scheduler, progress=progress, fn=run_map_job,
-                   pool_startup_s=POOL_STARTUP_S if pool_startup_s is None else pool_startup_s)
+    # Heaviest torque first in the list: run_jobs' pool takes jobs from the back, so the lightest start first and
+    # no long job is left alone at the end while the other cores idle (this process takes the cheap ones from the
+    # front while the pool starts). Assumption: a lighter load costs more (contact loss and chaotic cells: with
+    # the whole error spectrum 50 N m took 7x as long as 600 N m on cnh-28-43); the order changes no result.
+    order = np.argsort(-torques, kind="stable")
+    jobs = [MapJob(int(i), case, float(torques[i]), tuple(sp.tolist()), directions, bool(full_spectrum), options,
+                   bool(join_directions)) for i in order]
+    done = run_jobs(jobs, workers=workers, scheduler=scheduler, progress=progress, fn=run_map_job,
+                    pool_startup_s=POOL_STARTUP_S if pool_startup_s is None else pool_startup_s)
+    res = [None] * torques.size
+    for job, r in zip(jobs, done):
+        res[job.index] = r
     stack = {k: np.stack([r[k] for r in res]) for k in ("max", "min", "k_v", "regime", "period", "status",
                                                         "pinion_rpm")}
     return OperatingMap(torques_Nm=torques, speeds=sp, directions=directions, max_x=stack["max"],
