@@ -1,8 +1,11 @@
 """The operating map as a heat map over torque × speed (dashboard/session_map.py draws it).
 
 One quantity and one sweep direction at a time; the hysteresis region (forward and backward branches differ) is
-outlined in both; cells the model cannot stand behind (unbounded growth) carry no number: they are blank in the
-numeric views and marked ✕, and form their own class in the regime view.
+outlined in both. Cells the model cannot stand behind carry no number: unbounded growth is blank in the numeric
+views and marked ✕, and forms its own class in the regime view; a bounded response beyond the model's validity
+(solver/analysis/validity.py: tooth compression beyond MAX_COMPRESSION_BACKLASHES) is blank in the numeric views
+and marked △, and keeps its contact regime, marked △ too, in the regime view. In the period view a cell without a
+period (chaotic, quasi-periodic or not settled within the cap) is blank as well: "no period" is not a number.
 """
 from __future__ import annotations
 
@@ -34,6 +37,11 @@ def map_heatmap(omap, quantity: str, direction: str) -> Fig:
     key, unit = QUANTITIES[quantity]
     d = omap.directions.index(direction)
     z = np.asarray(getattr(omap, key)[:, d], float)  # every QUANTITIES key is an (T, D, S) array of the map
+    beyond = np.asarray(omap.status[:, d]) == "beyond_validity"
+    if key != "regime":
+        z = np.where(beyond, np.nan, z)
+    if key == "period":
+        z = np.where(z > 0, z, np.nan)
     speeds, torques = np.asarray(omap.speeds, float), np.asarray(omap.torques_Nm, float)
     fig = Fig()
     trace = dict(type="heatmap", x=speeds.tolist(), y=torques.tolist(), z=_nested(z), hoverongaps=False,
@@ -56,10 +64,36 @@ def map_heatmap(omap, quantity: str, direction: str) -> Fig:
                            line=dict(color="#ffffff", width=2.5, dash="dot"), name="hysteresis: forward ≠ backward",
                            showlegend=True, hoverinfo="skip"))
     bad = np.asarray(omap.regime[:, d]) == REGIMES.index("unbounded")
-    if key != "regime" and bad.any():
-        ti, si = np.nonzero(bad)
-        fig.add_trace(dict(type="scatter", mode="markers", x=speeds[si].tolist(), y=torques[ti].tolist(),
-                           marker=dict(symbol="x", size=7, color="#d62728"),
-                           name="unbounded: not data", showlegend=True))
-    title = f"Operating map, {direction}: {quantity} (mesh harmonics)"
+    marks = [(beyond, "triangle-up-open", "#ff7f0e", "beyond validity: not data")]
+    if key != "regime":
+        marks.insert(0, (bad, "x", "#d62728", "unbounded: not data"))
+    for cells, symbol, colour, name in marks:
+        if cells.any():
+            ti, si = np.nonzero(cells)
+            fig.add_trace(dict(type="scatter", mode="markers", x=speeds[si].tolist(), y=torques[ti].tolist(),
+                               marker=dict(symbol=symbol, size=7, color=colour), name=name, showlegend=True))
+    title = f"Operating map, {direction}: {quantity} ({excitation(omap)})"
     return _layout(fig, title=title, xaxis="Ω = ω_m/ω_n", yaxis="torque (N m)")
+
+
+def excitation(omap) -> str:
+    """What excited the map's sweeps, from its meta (solver.analysis.operating_map): no errors, the mesh harmonics,
+    or the whole hunting-cycle spectrum."""
+    if not omap.meta.get("errors", True):
+        return "no manufacturing errors"
+    cycles = int(omap.meta.get("error_period_mesh_cycles", 1))
+    return f"whole error spectrum, {cycles}-mesh-cycle period" if cycles > 1 else "mesh harmonics"
+
+
+def not_data_summary(omap) -> str:
+    """The cells shown as not data, counted per direction ("" if none): e.g. "unbounded cells: forward 16,
+    backward 14"."""
+    from solver.analysis.operating_map import REGIMES
+
+    parts = []
+    for label, cells in (("unbounded", np.asarray(omap.regime) == REGIMES.index("unbounded")),
+                         ("beyond validity", np.asarray(omap.status) == "beyond_validity")):
+        counts = [int(cells[:, d].sum()) for d in range(len(omap.directions))]
+        if sum(counts):
+            parts.append(f"{label} cells: " + ", ".join(f"{name} {c}" for c, name in zip(counts, omap.directions)))
+    return "; ".join(parts)

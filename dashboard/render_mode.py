@@ -269,9 +269,15 @@ class RenderModes:
     @staticmethod
     def note_text(b: _Browser) -> str:
         """The plain-words note (nothing the page sent is in it: the renderer is named by our own word list)."""
-        rate = f"{b.fps:.0f}" if b.applied and b.fps >= 0.5 else "a few"  # the page's own count, a bounded number
+        # the page's own count, a bounded number ("0 frames/s" or "1 frames/s" read as broken)
+        if b.applied and b.fps >= 1.5:
+            rate = f"{b.fps:.0f} frames/s"
+        elif b.applied and b.fps >= 0.5:
+            rate = "about 1 frame/s"
+        else:
+            rate = "a few frames/s"
         if b.renderer is None or not is_software(b.renderer):
-            return "" if not b.cheap else f"3D view: cheap mode on (the gears animate at {rate} frames/s)"
+            return "" if not b.cheap else f"3D view: cheap mode on (the gears animate at {rate})"
         word = next(w for w in SOFTWARE if w in b.renderer.lower())
         if not b.cheap:
             return (f"software 3D rendering detected ({word}): cheap mode off, so the plots may wait behind 3D "
@@ -279,4 +285,4 @@ class RenderModes:
         if not b.hooked:
             return (f"software 3D rendering detected ({word}): this page's viewer could not be switched to the "
                     f"cheap mode; turn “Animate 3D” off if the plots lag")
-        return f"software 3D rendering detected ({word}): the gears animate at {rate} frames/s, lower resolution"
+        return f"software 3D rendering detected ({word}): the gears animate at {rate}, lower resolution"

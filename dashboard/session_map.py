@@ -12,7 +12,7 @@ import numpy as np
 
 from solver.validation import InputError, in_range, integer
 
-from .figures_map import QUANTITIES, map_heatmap
+from .figures_map import QUANTITIES, map_heatmap, not_data_summary
 from .map_jobs import MapRequest
 from .params import BY_KEY, whole_number
 from .session_results import PROGRESS_INTERVAL_S
@@ -85,11 +85,11 @@ class OperatingMapView:
             self._map = ev.result
             self.draw()
             m = ev.result
-            bad = int(np.sum(m.regime == 4))
+            bad = not_data_summary(m)
             self.panel.show_lines([f"Operating map: done in {ev.seconds:.1f} s"
                                    + (" (a remembered result)" if ev.cached else ""),
                                    f"hysteresis at {int(m.hysteresis.sum())} of {m.hysteresis.size} (torque, speed) "
-                                   f"points" + (f"; {bad} cells unbounded: not data" if bad else "")])
+                                   f"points" + (f"; not data: {bad}" if bad else "")])
         elif ev.kind == "cancelled":
             self.panel.show_lines(["Operating map: cancelled"])
         elif ev.kind in ("error", "restarted"):

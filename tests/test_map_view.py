@@ -124,6 +124,35 @@ def test_every_quantity_draws_and_unbounded_cells_are_not_data():
     assert fig["data"][0]["z"][0][0] is None
     marks = [t for t in fig["data"] if t.get("name") == "unbounded: not data"]
     assert marks and marks[0]["x"] == [0.8] and marks[0]["y"] == [50.0]
+    assert "mesh harmonics" in fig["layout"]["title"]["text"]  # the paper table excites with its 4 harmonics
+
+
+def test_beyond_validity_cells_and_no_period_are_not_numbers():
+    """A bounded response beyond the model's validity is blank and marked △ in the numeric views and marked in the
+    regime view (keeping its contact regime); a cell without a period is blank in the period view; the title says
+    what excited the map; the status line counts the cells that are not data per direction."""
+    from dashboard.figures_map import not_data_summary
+
+    case = load_case("cnh-28-43")
+    omap = operating_map_job(MapRequest(case, (300.0, 470.0), 0.8, 1.2, 8))
+    omap.status[1, 1, 2] = "beyond_validity"
+    omap.regime[0, 0, 3] = REGIMES.index("unbounded")
+    omap.period[0, 0, 5] = 0
+    for quantity in ("DTE peak (µm)", "dynamic factor K_v", "contact regime"):
+        fig = map_heatmap(omap, quantity, "backward").to_dict()
+        cell = fig["data"][0]["z"][1][2]
+        assert (cell is None) == (quantity != "contact regime")
+        marks = [t for t in fig["data"] if t.get("name") == "beyond validity: not data"]
+        assert marks and marks[0]["x"] == [float(omap.speeds[2])] and marks[0]["y"] == [470.0]
+    period = map_heatmap(omap, "period (mesh periods)", "forward").to_dict()["data"][0]["z"]
+    assert period[0][5] is None and period[0][4] is not None
+    assert not_data_summary(omap) == "unbounded cells: forward 1, backward 0; beyond validity cells: forward 0, backward 1"
+    full = operating_map_job(MapRequest(case.replace(error_source="generated", seed=0), (470.0,) * 2, 1.0, 1.1, 8))
+    assert "whole error spectrum, 1204-mesh-cycle period" in map_heatmap(full, "max x̄ (× 2b)", "forward").to_dict()[
+        "layout"]["title"]["text"]
+    off = operating_map_job(MapRequest(case.replace(errors_enabled=False), (470.0,) * 2, 1.0, 1.1, 8))
+    assert "no manufacturing errors" in map_heatmap(off, "max x̄ (× 2b)", "forward").to_dict()["layout"]["title"][
+        "text"]
 
 
 @pytest.mark.slow  # 17 s with a real server: the default suite is near its 10 minutes (9 min 18 s at 53cfbcd)

@@ -71,6 +71,9 @@ def test_a_software_renderer_gets_the_cheap_mode_and_may_turn_it_off():
     report.user_sets(f"r1|{SWIFT}|1|1|3.1", client)
     assert len(_commands(gui)) == n and modes.state(7)["applied"]
     assert "the gears animate at 3 frames/s, lower resolution" in gui.markdowns[0].content  # the page's count
+    for reported, says in (("0.6", "about 1 frame/s"), ("1.2", "about 1 frame/s"), ("0.2", "a few frames/s")):
+        report.user_sets(f"r1|{SWIFT}|1|1|{reported}", client)  # never "0 frames/s" nor "1 frames/s"
+        assert f"the gears animate at {says}, lower resolution" in gui.markdowns[0].content
     toggle.user_sets(False, client)  # the user's override wins over the detection from now on
     assert modes.state(7)["cheap"] is False and changes == [True, False]
     assert "__spurdynRender(0," in _commands(gui)[-1] and "cheap mode off" in gui.markdowns[0].content

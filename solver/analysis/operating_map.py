@@ -129,6 +129,8 @@ def run_map_job(job: MapJob) -> dict:
     out["backlash_m"] = scale.backlash_m
     out["pinion_rpm"] = np.array([scale.pinion_rpm(float(s)) for s in speeds])
     out["load"] = model.load
+    out["error_period_mesh_cycles"] = int(model.error_period_mesh_cycles)
+    out["errors"] = bool(any(amplitude != 0.0 for amplitude, _ in model.error))
     return out
 
 
@@ -253,4 +255,8 @@ def operating_map(case, torques_Nm, speeds, *, directions=("forward", "backward"
                         min_x=stack["min"], k_v=stack["k_v"], regime=stack["regime"], period=stack["period"],
                         status=stack["status"], backlash_m=np.array([r["backlash_m"] for r in res]),
                         pinion_rpm=stack["pinion_rpm"],
-                        meta={"full_spectrum": bool(full_spectrum), "loads": [r["load"] for r in res]})
+                        meta={"full_spectrum": bool(full_spectrum), "loads": [r["load"] for r in res],
+                              # what excited the sweeps: the errors' period (1: their mesh harmonics only), and
+                              # whether there were errors at all (the same at every torque)
+                              "error_period_mesh_cycles": res[0]["error_period_mesh_cycles"],
+                              "errors": res[0]["errors"]})
