@@ -119,7 +119,9 @@ def monte_carlo_bands(stats, speed_axis=None, *, axis_title: str = "Ω = ω_m/ω
     fig = Fig()
     _layout(fig, title=f"Monte Carlo over {stats.realizations} error realisations", xaxis=axis_title,
             yaxis="max x̄ (×2b)", legend_rows=2)
-    fig.add_trace(_scatter(x, stats.p5, mode="lines", name="5 %", line={"color": FORWARD, "width": 0.5}))
+    # the band's lower edge: its legend entry is the band's ("5–95 %"), not one of its own
+    fig.add_trace(_scatter(x, stats.p5, mode="lines", name="5 %", showlegend=False,
+                           line={"color": FORWARD, "width": 0.5}))
     fig.add_trace(_scatter(x, stats.p95, mode="lines", name="5–95 %", fill="tonexty",
                            fillcolor="rgba(31,95,168,0.2)", line={"color": FORWARD, "width": 0.5}))
     fig.add_trace(_scatter(x, stats.median, mode="lines", name="median", line={"color": FORWARD, "width": 1.8}))
@@ -127,9 +129,12 @@ def monte_carlo_bands(stats, speed_axis=None, *, axis_title: str = "Ω = ω_m/ω
                            line={"color": "#e9b500"}))
     fig.add_trace(_scatter(x, stats.p_backside_impact, mode="lines", name="P(backside impact)", yaxis="y2",
                            line={"color": "#d62728"}))
-    # an explicit range over the bands (the probability traces on y2 must not set it) and room for y2's labels
+    # an explicit range over the bands (the probability traces on y2 must not set it) and room for y2's labels;
+    # y2's own ticks 0 … 1 (left alone, plotly lined them up with the left axis' grid: 0.182, 0.445, …)
     fig.update_layout(yaxis=dict(range=_range(np.concatenate([stats.p5, stats.p95, stats.median]))),
-                      yaxis2=dict(overlaying="y", side="right", range=[0, 1.02], title=dict(text="probability")),
+                      yaxis2=dict(overlaying="y", side="right", range=[-0.02, 1.02], title=dict(text="probability"),
+                                  tickmode="array", tickvals=[0.0, 0.25, 0.5, 0.75, 1.0],
+                                  ticktext=["0", "0.25", "0.5", "0.75", "1"], showgrid=False, zeroline=False),
                       margin=dict(r=52))
     return fig
 
@@ -151,5 +156,5 @@ def maxima_histogram(stats) -> Fig:
         med = float(np.median(finite))
         fig.line(med, axis="x", color=BACKWARD, dash="dash", width=2.0)
         fig.add_annotation(text=f"median {med:.3f}", x=med, y=1.0, yref="paper", xanchor="left", yanchor="top",
-                           showarrow=False, font=dict(size=10))
+                           showarrow=False, font=dict(size=10), bgcolor="rgba(255,255,255,0.85)")
     return fig

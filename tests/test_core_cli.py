@@ -130,3 +130,20 @@ def test_no_output_left_on_error(tmp_path, capsys):
     out = tmp_path / "x.json"
     r = run_inprocess(capsys, "simulate", CASE, "--speed", -1, "--json", out)
     assert r.returncode == 2 and not out.exists()
+
+
+def test_the_command_line_uses_the_installed_kernel_cache():
+    """`python -m solver` without NUMBA_CACHE_DIR reads the cache the install step compiled (the checkout's
+    .numba_cache) instead of compiling every kernel again; a variable already set is kept."""
+    import os
+
+    probe = ("import os, runpy, sys\nsys.argv = ['solver', '--help']\ntry:\n    runpy.run_module('solver', "
+             "run_name='__main__')\nexcept SystemExit:\n    pass\nprint(os.environ.get('NUMBA_CACHE_DIR'))\n")
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    installed = str(ROOT / ".numba_cache") if (ROOT / ".numba_cache").is_dir() else "None"  # (make's install step)
+    for given, want in ((None, installed), ("/tmp/elsewhere", "/tmp/elsewhere")):
+        if given:
+            env["NUMBA_CACHE_DIR"] = given
+        out = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, env=env, capture_output=True, text=True,
+                             timeout=120)
+        assert out.stdout.strip().splitlines()[-1] == want

@@ -117,6 +117,10 @@ def test_speed_figures_plot_their_inputs():
                          ("P(contact loss)", st.p_contact_loss), ("P(backside impact)", st.p_backside_impact)):
         assert np.allclose(_arr(byname[name]["y"]), values, rtol=1e-6), name
         assert np.allclose(_arr(byname[name]["x"]), speeds * 1000.0)
+    # the probability axis has its own ticks from 0 to 1, and the band one legend entry
+    y2 = fig.to_dict()["layout"]["yaxis2"]
+    assert y2["tickvals"][0] == 0.0 and y2["tickvals"][-1] == 1.0 and y2["range"][0] <= 0.0 <= 1.0 <= y2["range"][1]
+    assert [t.get("showlegend", True) for t in fig.data if t["name"] == "5 %"] == [False]
     kv = fe.dynamic_factor_speed([1000.0, 2000.0], [1.2, 1.5], [1.1, 1.3], resonance_rpm=1500.0)
     assert np.allclose(_arr(kv.data[0]["y"]), [1.2, 1.5]) and np.allclose(_arr(kv.data[1]["y"]), [1.1, 1.3])
     kv.to_json()
