@@ -60,7 +60,7 @@ class Requests:
         self.plots.set_busy("point", True)
         self.gears.hold()  # no 3D frame in the browser's queue ahead of the answer (dashboard/scene3d.py)
         # "start from" a branch: its settled state at the nearest swept speed, if the sweep is of this case
-        runs = st.sweep_runs if st.sweep_case == st.case else []
+        runs = st.sweep_runs if st.sweep_runs_case == st.case else []
         init, st.start_note = attractors.start_state(runs, s.start_from, s.speed)
         self.results.section.point_requested(st.case, s.speed)
         gen = self.lanes.point.submit("dashboard.review_jobs:point", PointRequest(st.case, s.speed, init),

@@ -111,6 +111,7 @@ class ResultViews:
         st, status = self.state, self.status
         final = ev.kind == "result" and ev.result.final
         st.sweep_runs, st.sweep_refining = ev.result.runs, not final
+        st.sweep_runs_case = st.sweep_case  # not stale: the newest request's runs
         self.redraw_sweeps()
         self.plots.show_notable(st.sweep_runs)
         if not final:
@@ -137,6 +138,8 @@ class ResultViews:
             return
         c = self.controls
         note = attractors.comparison(res.response, self.matching_runs(), st.settings.start_from)
+        if not self.matching_runs():  # the diagrams' note was about the point before, of the case before
+            self.plots.set_sweep_note("")
 
         def marker():  # the point on the diagrams, right after the time history (plots.draw_point's then)
             if st.marker_dirty or self.matching_runs():
@@ -156,7 +159,7 @@ class ResultViews:
     def matching_runs(self) -> list:
         """The sweeps, if they are of the case the point was solved for (else the point is not drawn on them)."""
         st = self.state
-        return st.sweep_runs if st.sweep_runs and st.sweep_case == st.point_case else []
+        return st.sweep_runs if st.sweep_runs and st.sweep_runs_case == st.point_case else []
 
     def redraw_sweeps(self) -> None:
         st = self.state
@@ -165,7 +168,10 @@ class ResultViews:
                                refining=st.sweep_refining, point=point, point_label=str(st.settings.start_from),
                                flush=self._flush)
         if point is not None:
-            self.plots.set_sweep_note(attractors.comparison(point, st.sweep_runs, st.settings.start_from))
+            note = attractors.comparison(point, st.sweep_runs, st.settings.start_from)
+            self.plots.set_sweep_note(note)
+            # the point's own readout compares with these runs too (drawn with the point, before they arrived)
+            self.plots.set_point_readout(point, [n for n in (st.start_note, note) if n])
         self.after_sweeps()
 
     def refresh_info(self) -> None:

@@ -38,6 +38,9 @@ class SessionState:
     point_submitted_s: dict = field(default_factory=dict)
     point_case: object = None  # the Case of the newest point request (its result is for it)
     sweep_case: object = None  # the Case of the newest sweep request
+    # the Case sweep_runs were swept for: until the newest request's runs arrive it is still the one before (a
+    # point compared with, or started from, sweep_runs must be of this case, not of sweep_case)
+    sweep_runs_case: object = None
     start_note: str = ""  # where the newest point solve started from (rest, a branch's state)
     described: dict = field(default_factory=dict)  # point generation -> "T = …, ζ = …, Ω = …"
     last_progress_s: float = 0.0  # monotonic time of the last progress update sent to the browsers

@@ -164,3 +164,29 @@ def test_reset_view_reframes_the_clickers_camera_only(make):
     client = FakeClient(7)
     gui.input("Reset 3D view").user_clicks(client)
     assert seen == [client]
+
+
+def test_a_point_is_compared_with_the_sweeps_of_its_own_case_only(make):
+    """After an input changes the case (a map cell picked, a torque moved), the point's note must not compare it
+    with the sweeps of the case before, which stay on show until the new ones arrive; when they do, the note
+    compares with them."""
+    s, gui, pl, sl, gears = make(speed=1.7)
+    sl.answer(sl.latest_gen, sweep(SweepRequest(s.case, 1.2, 2.2, 41, "both", False), None))
+    pl.answer(pl.latest_gen, point(pl.jobs[-1][2]))
+    settle(s)
+    assert "another attractor than the swept branches" in s.plots.readout.content
+    gui.input("Torque (N m)").user_sets(300.0, FakeClient())
+    settle(s)
+    new = point(pl.jobs[-1][2])
+    assert new.response is not None and pl.jobs[-1][2].spec.torque_Nm == 300.0
+    pl.answer(pl.latest_gen, new)
+    settle(s)
+    assert "swept branches" not in s.plots.readout.content and "branch" not in s.plots.sweep_note.content
+    bundle = sweep(SweepRequest(s.case, 1.2, 2.2, 41, "both", False), None)
+    sl.answer(sl.latest_gen, bundle)
+    settle(s)
+    from dashboard import attractors
+
+    want = attractors.comparison(new.response, bundle.runs, s.state.settings.start_from)
+    shown = html.unescape(re.sub(r"\\(.)", r"\1", s.plots.readout.content))
+    assert (want in shown) if want else "swept" not in shown

@@ -115,7 +115,7 @@ class PlotsPanel:
         amplitude–frequency diagram is on show by default, those two tabs are not)."""
         self.show(self.time, self.decorate("time", F.time_history(resp, show_x=show_x, show_error=show_error,
                                                                    show_contact=show_contact)))
-        self.readout.content = _readout([contact_view.readout(resp, F.period_text(resp)), *notes])
+        self.set_point_readout(resp, notes)
         self.set_busy("point", False, f"Ω = {float(resp.speed):.3f}")
         # The time history goes out alone first: the browser redraws every mounted plot of a message window in
         # one go (hidden tabs included), so the others follow in the next window.
@@ -194,6 +194,12 @@ class PlotsPanel:
                 self._built[id(handle)] = (handle, handle.figure)
         for handle, fig in self._built.values():
             self._draw(handle, fig)
+
+    def set_point_readout(self, resp, notes=()) -> None:
+        """The line under the time history: the point's contact and period, then ``notes``."""
+        content = _readout([contact_view.readout(resp, F.period_text(resp)), *notes])
+        if self.readout.content != content:
+            self.readout.content = content
 
     def set_sweep_note(self, note: str) -> None:
         content = _readout([note] if note else [])
