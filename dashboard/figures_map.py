@@ -55,14 +55,19 @@ def map_heatmap(omap, quantity: str, direction: str) -> Fig:
                      colorbar=dict(tickvals=list(range(n)), ticktext=[r.replace("_", " ") for r in REGIMES],
                                    thickness=12))
     else:
-        trace.update(colorscale="Viridis", colorbar=dict(title=dict(text=unit), thickness=12))
+        title = unit if key == "period" else _scale_title(trace, z, unit)  # periods: a few whole numbers
+        trace.update(colorscale="Viridis", colorbar=dict(title=dict(text=title), thickness=12))
     fig.add_trace(trace)
     hyst = np.asarray(omap.hysteresis, float)
     if hyst.any():
         fig.add_trace(dict(type="contour", x=speeds.tolist(), y=torques.tolist(), z=hyst.tolist(), showscale=False,
                            contours=dict(start=0.5, end=0.5, size=1.0, coloring="none"),
-                           line=dict(color="#ffffff", width=2.5, dash="dot"), name="hysteresis: forward ≠ backward",
-                           showlegend=True, hoverinfo="skip"))
+                           line=dict(color="#ffffff", width=2.5, dash="dot"), name="hysteresis",
+                           showlegend=False, hoverinfo="skip"))
+        # a contour's legend entry shows no line sample, and white would not show on the legend's white: a
+        # legend-only line names the outline
+        fig.add_trace(dict(type="scatter", mode="lines", x=[None], y=[None], line=dict(color="#444444", dash="dot"),
+                           name="hysteresis (white dots): forward ≠ backward", showlegend=True, hoverinfo="skip"))
     bad = np.asarray(omap.regime[:, d]) == REGIMES.index("unbounded")
     marks = [(beyond, "triangle-up-open", "#ff7f0e", "beyond validity: not data")]
     if key != "regime":
@@ -73,16 +78,33 @@ def map_heatmap(omap, quantity: str, direction: str) -> Fig:
             fig.add_trace(dict(type="scatter", mode="markers", x=speeds[si].tolist(), y=torques[ti].tolist(),
                                marker=dict(symbol=symbol, size=7, color=colour), name=name, showlegend=True))
     title = f"Operating map, {direction}: {quantity} ({excitation(omap)})"
-    return _layout(fig, title=title, xaxis="Ω = ω_m/ω_n", yaxis="torque (N m)")
+    entries = sum(1 for t in fig.data if t.get("showlegend"))
+    return _layout(fig, title=title, xaxis="Ω = ω_m/ω_n", yaxis="torque (N m)", legend_rows=1 if entries <= 1 else 2)
+
+
+def _scale_title(trace: dict, z: np.ndarray, unit: str) -> str:
+    """The colour bar's title; where a few cells lie far above the rest (K_v of a few hundred at a light torque,
+    where the static force is small), the scale stops at the largest value inside Tukey's far-out fence
+    (Q3 + 3·IQR) and says so, and those cells take its top colour (their hover shows their value): otherwise
+    every other cell is one dark colour."""
+    finite = z[np.isfinite(z)]
+    if finite.size >= 8:
+        q1, q3 = np.percentile(finite, [25, 75])
+        inside = finite[finite <= q3 + 3.0 * (q3 - q1)]
+        if q3 > q1 and inside.size < finite.size:
+            top = float(inside.max())
+            trace.update(zmin=float(finite.min()), zmax=top)
+            return f"{unit}<br>(≥ {top:.3g}: top colour)"
+    return unit
 
 
 def excitation(omap) -> str:
     """What excited the map's sweeps, from its meta (solver.analysis.operating_map): no errors, the mesh harmonics,
     or the whole hunting-cycle spectrum."""
     if not omap.meta.get("errors", True):
-        return "no manufacturing errors"
-    cycles = int(omap.meta.get("error_period_mesh_cycles", 1))
-    return f"whole error spectrum, {cycles}-mesh-cycle period" if cycles > 1 else "mesh harmonics"
+        return "no errors"
+    # short: the title is one line in a panel a third of a projector wide
+    return "whole error spectrum" if int(omap.meta.get("error_period_mesh_cycles", 1)) > 1 else "mesh harmonics"
 
 
 def not_data_summary(omap) -> str:

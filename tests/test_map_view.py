@@ -144,15 +144,18 @@ def test_beyond_validity_cells_and_no_period_are_not_numbers():
         assert (cell is None) == (quantity != "contact regime")
         marks = [t for t in fig["data"] if t.get("name") == "beyond validity: not data"]
         assert marks and marks[0]["x"] == [float(omap.speeds[2])] and marks[0]["y"] == [470.0]
+    kv = map_heatmap(omap, "dynamic factor K_v", "forward").to_dict()["data"][0]
+    assert "zmax" not in kv and kv["colorbar"]["title"]["text"] == "K_v"  # no outlier: the full scale
+    omap.k_v[0, 0, 1] = 1000.0  # one cell far above the rest (a light torque's tiny static force)
+    kv = map_heatmap(omap, "dynamic factor K_v", "forward").to_dict()["data"][0]
+    assert kv["zmax"] < 10.0 and "top colour" in kv["colorbar"]["title"]["text"] and kv["z"][0][1] == 1000.0
     period = map_heatmap(omap, "period (mesh periods)", "forward").to_dict()["data"][0]["z"]
     assert period[0][5] is None and period[0][4] is not None
     assert not_data_summary(omap) == "unbounded cells: forward 1, backward 0; beyond validity cells: forward 0, backward 1"
     full = operating_map_job(MapRequest(case.replace(error_source="generated", seed=0), (470.0,) * 2, 1.0, 1.1, 8))
-    assert "whole error spectrum, 1204-mesh-cycle period" in map_heatmap(full, "max x̄ (× 2b)", "forward").to_dict()[
-        "layout"]["title"]["text"]
+    assert "(whole error spectrum)" in map_heatmap(full, "max x̄ (× 2b)", "forward").to_dict()["layout"]["title"]["text"]
     off = operating_map_job(MapRequest(case.replace(errors_enabled=False), (470.0,) * 2, 1.0, 1.1, 8))
-    assert "no manufacturing errors" in map_heatmap(off, "max x̄ (× 2b)", "forward").to_dict()["layout"]["title"][
-        "text"]
+    assert "(no errors)" in map_heatmap(off, "max x̄ (× 2b)", "forward").to_dict()["layout"]["title"]["text"]
 
 
 @pytest.mark.slow  # 17 s with a real server: the default suite is near its 10 minutes (9 min 18 s at 53cfbcd)
