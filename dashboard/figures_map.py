@@ -22,6 +22,7 @@ QUANTITIES = {  # label -> (what it shows, colour-bar title)
     "contact regime": ("regime", ""),
     "period (mesh periods)": ("period", "T"),
 }
+UNBOUNDED_MARK, BEYOND_MARK = "unbounded (not data)", "beyond validity (not data)"  # legend names of the marks
 REGIME_COLOURS = ("#2a9d4a", "#1f5fa8", "#d62728", "#7b2fbe", "#555555")  # no loss … unbounded (Okabe-Ito-ish)
 
 
@@ -67,19 +68,21 @@ def map_heatmap(omap, quantity: str, direction: str) -> Fig:
         # a contour's legend entry shows no line sample, and white would not show on the legend's white: a
         # legend-only line names the outline
         fig.add_trace(dict(type="scatter", mode="lines", x=[None], y=[None], line=dict(color="#444444", dash="dot"),
-                           name="hysteresis (white dots): forward ≠ backward", showlegend=True, hoverinfo="skip"))
+                           name="hysteresis (white dots)", showlegend=True, hoverinfo="skip"))
     bad = np.asarray(omap.regime[:, d]) == REGIMES.index("unbounded")
-    marks = [(beyond, "triangle-up-open", "#ff7f0e", "beyond validity: not data")]
+    marks = [(beyond, "triangle-up-open", "#ff7f0e", BEYOND_MARK)]
     if key != "regime":
-        marks.insert(0, (bad, "x", "#d62728", "unbounded: not data"))
+        marks.insert(0, (bad, "x", "#d62728", UNBOUNDED_MARK))
     for cells, symbol, colour, name in marks:
         if cells.any():
             ti, si = np.nonzero(cells)
             fig.add_trace(dict(type="scatter", mode="markers", x=speeds[si].tolist(), y=torques[ti].tolist(),
                                marker=dict(symbol=symbol, size=7, color=colour), name=name, showlegend=True))
     title = f"Operating map, {direction}: {quantity} ({excitation(omap)})"
+    # a row per legend entry: in a panel a third of a projector wide they do not fit side by side beside the
+    # colour bar, and a legend of more rows than reserved grows over the title
     entries = sum(1 for t in fig.data if t.get("showlegend"))
-    return _layout(fig, title=title, xaxis="Ω = ω_m/ω_n", yaxis="torque (N m)", legend_rows=1 if entries <= 1 else 2)
+    return _layout(fig, title=title, xaxis="Ω = ω_m/ω_n", yaxis="torque (N m)", legend_rows=max(1, entries))
 
 
 def _scale_title(trace: dict, z: np.ndarray, unit: str) -> str:
@@ -94,7 +97,7 @@ def _scale_title(trace: dict, z: np.ndarray, unit: str) -> str:
         if q3 > q1 and inside.size < finite.size:
             top = float(inside.max())
             trace.update(zmin=float(finite.min()), zmax=top)
-            return f"{unit}<br>(≥ {top:.3g}: top colour)"
+            return f"{unit}<br>top ≥ {top:.3g}"
     return unit
 
 

@@ -122,7 +122,7 @@ def test_every_quantity_draws_and_unbounded_cells_are_not_data():
     omap.max_x[0, 0, 0] = np.nan
     fig = map_heatmap(omap, "max x̄ (× 2b)", "forward").to_dict()
     assert fig["data"][0]["z"][0][0] is None
-    marks = [t for t in fig["data"] if t.get("name") == "unbounded: not data"]
+    marks = [t for t in fig["data"] if t.get("name") == "unbounded (not data)"]
     assert marks and marks[0]["x"] == [0.8] and marks[0]["y"] == [50.0]
     assert "mesh harmonics" in fig["layout"]["title"]["text"]  # the paper table excites with its 4 harmonics
 
@@ -142,13 +142,13 @@ def test_beyond_validity_cells_and_no_period_are_not_numbers():
         fig = map_heatmap(omap, quantity, "backward").to_dict()
         cell = fig["data"][0]["z"][1][2]
         assert (cell is None) == (quantity != "contact regime")
-        marks = [t for t in fig["data"] if t.get("name") == "beyond validity: not data"]
+        marks = [t for t in fig["data"] if t.get("name") == "beyond validity (not data)"]
         assert marks and marks[0]["x"] == [float(omap.speeds[2])] and marks[0]["y"] == [470.0]
     kv = map_heatmap(omap, "dynamic factor K_v", "forward").to_dict()["data"][0]
     assert "zmax" not in kv and kv["colorbar"]["title"]["text"] == "K_v"  # no outlier: the full scale
     omap.k_v[0, 0, 1] = 1000.0  # one cell far above the rest (a light torque's tiny static force)
     kv = map_heatmap(omap, "dynamic factor K_v", "forward").to_dict()["data"][0]
-    assert kv["zmax"] < 10.0 and "top colour" in kv["colorbar"]["title"]["text"] and kv["z"][0][1] == 1000.0
+    assert kv["zmax"] < 10.0 and "top ≥" in kv["colorbar"]["title"]["text"] and kv["z"][0][1] == 1000.0
     period = map_heatmap(omap, "period (mesh periods)", "forward").to_dict()["data"][0]["z"]
     assert period[0][5] is None and period[0][4] is not None
     assert not_data_summary(omap) == "unbounded cells: forward 1, backward 0; beyond validity cells: forward 0, backward 1"
